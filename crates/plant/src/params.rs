@@ -123,11 +123,29 @@ pub struct AeroParams {
     pub centre_of_pressure_height_m: f64,
 }
 
+/// How one fixed step advances the state (see the crate docs, (P12)). Both schemes take one
+/// force evaluation per step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum IntegrationScheme {
+    /// First order: semi-implicit (symplectic) Euler for the body and the suspension,
+    /// backward Euler for wheel spin and tire relaxation; actuators advanced before the
+    /// evaluation.
+    SemiImplicitEuler,
+    /// Second order: Adams–Bashforth 2 for the accelerations, trapezoidal positions and
+    /// angles, Crank–Nicolson for wheel spin and tire relaxation with the body-driven slip
+    /// velocities extrapolated to mid-step (an IMEX CN/AB2 scheme). Every force is
+    /// evaluated at the start of the step.
+    #[default]
+    ImexAb2,
+}
+
 /// Integration settings (issue 3 item 5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IntegrationParams {
-    /// Fixed time step \[s\]. Default 1 ms (justified by the convergence test).
+    /// Fixed time step \[s\]. Default 2 ms (justified by the convergence test).
     pub step_s: f64,
+    /// Integration scheme. Default [`IntegrationScheme::ImexAb2`].
+    pub scheme: IntegrationScheme,
     /// Speed below which the slip denominators |V_x| are held at this value \[m/s\]: the
     /// relaxation equations stay defined at standstill and the tire behaves as a stiff
     /// damped spring there instead of a singular slip. Default 0.5 m/s.
@@ -137,7 +155,8 @@ pub struct IntegrationParams {
 impl Default for IntegrationParams {
     fn default() -> Self {
         Self {
-            step_s: 1e-3,
+            step_s: 2e-3,
+            scheme: IntegrationScheme::default(),
             low_speed_mps: 0.5,
         }
     }

@@ -7,7 +7,7 @@ use multiaxle_tire::{FialaTire, LinearTire, Tire, TireEvaluation, TireInput, Tir
 
 use crate::math::{atan, solve_dense, solve_spd6, EulerTrig, M3, V3};
 use crate::motor::{clamp_nan, shaft_torque_limit_nm};
-use crate::params::{BumpStop, MotorParams, PlantError, PlantParams};
+use crate::params::{BumpStop, IntegrationScheme, MotorParams, PlantError, PlantParams};
 use crate::road::Road;
 use crate::steering::wheel_angle_cos_sin;
 
@@ -241,6 +241,10 @@ struct WheelConst {
     k_motoring: f64,
     k_regen: f64,
     motor_lag: f64,
+    /// Factor of the motor lag's mean over one step: T̄ = T_n + (T* − T_n)·factor.
+    motor_mean: f64,
+    /// 1 / j_spin.
+    inv_j_spin: f64,
 }
 
 impl WheelConst {
@@ -290,6 +294,22 @@ struct Scratch {
     steer_angle: f64,
     travel_acc: f64,
     limits: (f64, f64),
+    /// Delivered torque at the end of the step and its mean over the step \[N·m\].
+    torque_next: f64,
+    torque_mean: f64,
+    /// Slip velocities driving the implicit spin and slip: V_x and V_sy at t_n (Euler), or
+    /// with the body motion extrapolated to mid-step (AB2) \[m/s\].
+    vx_hat: f64,
+    vsy_hat: f64,
+    /// Carried contact-point velocity (V_x, V_y) in the tire frame, and the cosine and sine
+    /// of the wheel's steering angle, at this and the previous evaluation (the AB2
+    /// history; the previous velocity is turned into the current steering angle before it
+    /// is extrapolated, so that only the body's motion is extrapolated).
+    v_tire: (f64, f64),
+    v_tire_prev: (f64, f64),
+    steer_prev: (f64, f64),
+    /// s̈ of the previous step (the AB2 history).
+    travel_acc_prev: f64,
 }
 
 /// The nonlinear N-axle vehicle (SPEC §6).
@@ -324,6 +344,19 @@ pub struct Plant {
     /// Upper triangle (00 01 02 11 12 22) of Σ m_u n nᵀ.
     nn_const: [f64; 6],
     failed: Option<PlantError>,
+    scheme: IntegrationScheme,
+    /// Weights of the current and the previous evaluation in the explicit part of this
+    /// step: (1, 0) for Euler and for the first AB2 step, (3/2, −1/2) for AB2.
+    ab: (f64, f64),
+    /// Whether the previous step's accelerations are the history of the current state.
+    history_valid: bool,
+    /// World-frame V̇ and body ω̇ of the previous step (the AB2 history).
+    dv_prev: V3,
+    acc_w_prev: V3,
+    /// δ_1 the evaluation uses: at the end of the step (Euler) or the step's mean (AB2).
+    steer_eval: f64,
+    /// Factor of the steering lag's mean over one step (see `lag_mean_factor`).
+    steer_mean: f64,
 }
 
 impl Plant {
@@ -405,6 +438,13 @@ impl Plant {
                     k_motoring: m.reducer_efficiency * m.reducer_ratio,
                     k_regen: m.reducer_ratio / m.reducer_efficiency,
                     motor_lag: lag_factor(h, m.time_constant_s),
+                    motor_mean: match params.integration.scheme {
+                        IntegrationScheme::SemiImplicitEuler => lag_factor(h, m.time_constant_s),
+                        IntegrationScheme::ImexAb2 => lag_mean_factor(h, m.time_constant_s),
+                    },
+                    inv_j_spin: 1.0
+                        / (ax.wheel_spin_inertia_kg_m2
+                            + m.reducer_ratio * m.reducer_ratio * m.rotor_inertia_kg_m2),
                 });
             }
         }
@@ -466,6 +506,13 @@ impl Plant {
             e_n_const,
             nn_const,
             failed: None,
+            scheme: params.integration.scheme,
+            ab: (1.0, 0.0),
+            history_valid: false,
+            dv_prev: V3::ZERO,
+            acc_w_prev: V3::ZERO,
+            steer_eval: 0.0,
+            steer_mean: lag_mean_factor(h, params.steering.actuator_time_constant_s.unwrap_or(0.0)),
             road,
             wc,
             tires,
@@ -525,6 +572,7 @@ impl Plant {
     /// Puts the vehicle at forward speed `speed_mps` along its heading with every wheel
     /// freely rolling, keeping the static suspension state. Slip and motor states reset.
     pub fn set_forward_speed(&mut self, speed_mps: f64) {
+        self.reset_history();
         let (s, c) = self.state.yaw_rad.sin_cos();
         self.state.velocity_mps = [c * speed_mps, s * speed_mps, 0.0];
         self.state.angular_velocity_radps = [0.0; 3];
@@ -536,6 +584,7 @@ impl Plant {
             w.torque_nm = 0.0;
             w.travel_rate_mps = 0.0;
         }
+        self.reset_history();
         self.refresh_limits();
         self.evaluate();
     }
@@ -554,6 +603,7 @@ impl Plant {
                 ..WheelState::default()
             };
         }
+        self.reset_history();
         let n = self.wc.len();
         let dim = 3 + n;
         let mut q = vec![0.0; dim];
@@ -577,6 +627,7 @@ impl Plant {
                 self.apply_static(&q);
                 self.state.velocity_mps = [0.0; 3];
                 self.static_height = q[0];
+                self.reset_history();
                 self.refresh_limits();
                 self.evaluate();
                 return Ok(());
@@ -602,6 +653,18 @@ impl Plant {
         Err(PlantError::Settle(
             "Newton iteration did not converge in 30 steps".into(),
         ))
+    }
+
+    /// Forgets the multistep history (the next step starts the scheme afresh) and takes the
+    /// held torques from the state.
+    fn reset_history(&mut self) {
+        self.history_valid = false;
+        self.ab = (1.0, 0.0);
+        self.steer_eval = self.state.steer_rad;
+        for (w, s) in self.state.wheels.iter().zip(self.scratch.iter_mut()) {
+            s.torque_next = w.torque_nm;
+            s.torque_mean = w.torque_nm;
+        }
     }
 
     /// Motor envelopes at the current spin rates (the step computes them with the actuator
@@ -650,13 +713,27 @@ impl Plant {
             });
         }
         let h = self.h;
-        // Actuators first: their lags are solved exactly over the step (P11), so the
-        // evaluation below sees the delivered torque and angle at the end of the step.
-        self.state.steer_rad += (inputs.steer_rad - self.state.steer_rad) * self.steer_lag;
+        let second_order = self.scheme == IntegrationScheme::ImexAb2;
+        self.ab = if second_order && self.history_valid {
+            (1.5, -0.5)
+        } else {
+            (1.0, 0.0)
+        };
+        // Actuator lags are solved exactly over the step (P11). The first-order scheme
+        // evaluates at the delivered angle and torque at the end of the step, the
+        // second-order one at their means over the step.
+        let steer_cmd_gap = inputs.steer_rad - self.state.steer_rad;
+        let steer_next = self.state.steer_rad + steer_cmd_gap * self.steer_lag;
+        if second_order {
+            self.steer_eval = self.state.steer_rad + steer_cmd_gap * self.steer_mean;
+        } else {
+            self.state.steer_rad = steer_next;
+            self.steer_eval = steer_next;
+        }
         for (((w, c), s), &cmd) in self
             .state
             .wheels
-            .iter_mut()
+            .iter()
             .zip(self.wc.iter())
             .zip(self.scratch.iter_mut())
             .zip(inputs.wheel_torque_nm.iter())
@@ -664,22 +741,42 @@ impl Plant {
             let (lo, hi) = c.torque_limits(w.omega_radps);
             s.limits = (lo, hi);
             let target = clamp_nan(cmd, lo, hi);
-            w.torque_nm = clamp_nan(w.torque_nm + (target - w.torque_nm) * c.motor_lag, lo, hi);
+            s.torque_next = clamp_nan(w.torque_nm + (target - w.torque_nm) * c.motor_lag, lo, hi);
+            s.torque_mean = clamp_nan(w.torque_nm + (target - w.torque_nm) * c.motor_mean, lo, hi);
+        }
+        if !second_order {
+            for (w, s) in self.state.wheels.iter_mut().zip(self.scratch.iter()) {
+                w.torque_nm = s.torque_next;
+            }
         }
         self.evaluate();
-        // (P12) semi-implicit Euler: velocities from the accelerations at t_n, positions
-        // from the new velocities; spin and slip states take their implicit values.
+        // (P12) velocities from the accelerations (Euler: at t_n; AB2: extrapolated to
+        // mid-step), positions from the mean of old and new velocities (Euler: the new
+        // ones); spin and slip states take their implicit values.
+        let (c0, c1) = self.ab;
+        // Weight of the new velocity in the position update: 1 (Euler) or 1/2 (trapezoid).
+        let (pw_new, pw_old) = if second_order { (0.5, 0.5) } else { (1.0, 0.0) };
         let dv = self.rot.mul_v(self.acc_v);
+        let dv_eff = dv * c0 + self.dv_prev * c1;
+        let aw_eff = self.acc_w * c0 + self.acc_w_prev * c1;
+        self.dv_prev = dv;
+        self.acc_w_prev = self.acc_w;
+        self.history_valid = true;
+        self.state.steer_rad = steer_next;
         let st = &mut self.state;
+        let dv_eff = dv_eff.to_array();
         for k in 0..3 {
-            st.velocity_mps[k] += h * dv.to_array()[k];
-            st.position_m[k] += h * st.velocity_mps[k];
+            let v_old = st.velocity_mps[k];
+            st.velocity_mps[k] += h * dv_eff[k];
+            st.position_m[k] += h * (pw_new * st.velocity_mps[k] + pw_old * v_old);
         }
-        let aw = self.acc_w.to_array();
+        let aw = aw_eff.to_array();
+        let w_old = st.angular_velocity_radps;
         for k in 0..3 {
             st.angular_velocity_radps[k] += h * aw[k];
         }
-        let [p, q, rr] = st.angular_velocity_radps;
+        let w_new = st.angular_velocity_radps;
+        let [p, q, rr] = [0, 1, 2].map(|k| pw_new * w_new[k] + pw_old * w_old[k]);
         // The angles have not moved since the evaluation: reuse its sines and cosines.
         let EulerTrig {
             sf,
@@ -695,12 +792,17 @@ impl Plant {
         // The wheel states' part of the finiteness check, while they are at hand: x·0 is 0
         // for finite x and NaN otherwise.
         let mut wheel_acc = 0.0;
-        for (w, s) in st.wheels.iter_mut().zip(self.scratch.iter()) {
-            w.travel_rate_mps += h * s.travel_acc;
-            w.travel_m += h * w.travel_rate_mps;
+        for (w, s) in st.wheels.iter_mut().zip(self.scratch.iter_mut()) {
+            let rate_old = w.travel_rate_mps;
+            w.travel_rate_mps += h * (c0 * s.travel_acc + c1 * s.travel_acc_prev);
+            w.travel_m += h * (pw_new * w.travel_rate_mps + pw_old * rate_old);
+            s.travel_acc_prev = s.travel_acc;
+            s.v_tire_prev = s.v_tire;
+            s.steer_prev = (s.steer_cos, s.steer_sin);
             w.omega_radps = s.omega_next;
             w.kappa = s.kappa_next;
             w.tan_alpha = s.tan_alpha_next;
+            w.torque_nm = s.torque_next;
             wheel_acc += (w.travel_m
                 + w.travel_rate_mps
                 + w.omega_radps
@@ -806,8 +908,8 @@ impl Plant {
 
         // Steering geometry only changes with δ_1: recompute the wheel angles (and their
         // atan2, which costs more than the rest of the wheel) only then.
-        if st.steer_rad.to_bits() != self.steer_cache.to_bits() {
-            let t1 = st.steer_rad.tan();
+        if self.steer_eval.to_bits() != self.steer_cache.to_bits() {
+            let t1 = self.steer_eval.tan();
             for (c, s) in self.wc.iter().zip(self.scratch.iter_mut()) {
                 let (cd, sd) = if c.steered {
                     wheel_angle_cos_sin(t1, self.l_1k, self.track_1, c.l_ik, c.y_design)
@@ -816,9 +918,15 @@ impl Plant {
                 };
                 s.steer_cos = cd;
                 s.steer_sin = sd;
-                s.steer_angle = sd.atan2(cd);
+                // The angle from its tangent where the wheel points forward (the series
+                // `atan` is cheaper than atan2, and δ_1 changes every step under a lag).
+                s.steer_angle = if cd > 0.0 {
+                    atan(sd / cd)
+                } else {
+                    sd.atan2(cd)
+                };
             }
-            self.steer_cache = st.steer_rad;
+            self.steer_cache = self.steer_eval;
         }
 
         let col0 = V3::new(r.0[0][0], r.0[1][0], r.0[2][0]);
@@ -827,6 +935,13 @@ impl Plant {
         let uniform_mu = match self.road {
             Road::Uniform { mu } => Some(mu),
             _ => None,
+        };
+        // Weights of this and the previous evaluation in the body-driven slip velocities:
+        // (1, 0) at t_n, (3/2, −1/2) extrapolated to mid-step (AB2).
+        let (c0, c1) = if self.history_valid {
+            self.ab
+        } else {
+            (1.0, 0.0)
         };
         let straight = {
             let inv_nh = 1.0 / (col0.x * col0.x + col0.y * col0.y).sqrt();
@@ -892,6 +1007,14 @@ impl Plant {
             let g_y = gy * xtx - gx * xty;
             let vsx = vx - ws.omega_radps * r_g;
             let vsy = vy + ws.omega_radps * g_y;
+            // The previous velocity in the current steering angle: turned by Δ = δ_j − δ_j,prev.
+            let (cd, sd) = (sc.steer_cos, sc.steer_sin);
+            let (cq, sq) = sc.steer_prev;
+            let (cos_d, sin_d) = (cd * cq + sd * sq, sd * cq - cd * sq);
+            let (vxp, vyp) = sc.v_tire_prev;
+            sc.v_tire = (vx, vy);
+            sc.vx_hat = c0 * vx + c1 * (vxp * cos_d + vyp * sin_d);
+            sc.vsy_hat = c0 * vy + c1 * (vyp * cos_d - vxp * sin_d) + ws.omega_radps * g_y;
             let mu = match uniform_mu {
                 Some(m) => m,
                 None => self.road.mu(wpos.x, wpos.y),
@@ -982,6 +1105,10 @@ impl Plant {
         let mut sum_sym = [0.0; 6];
         let mut sum_mj_w = V3::ZERO;
         let mut sum_h_yw = V3::ZERO;
+        let second_order = self.scheme == IntegrationScheme::ImexAb2;
+        // Implicit weight of the wheel's own spin and slip: 1 backward Euler, 1/2
+        // Crank–Nicolson; (c0, c1) extrapolate the body-driven slip velocities.
+        let theta = if second_order { 0.5 } else { 1.0 };
         for (((c, ws), sc), out) in self
             .wc
             .iter()
@@ -994,7 +1121,7 @@ impl Plant {
             let cy = sc.tire.cornering_stiffness;
             let fz = sc.tin.fz_n;
             let mu = sc.tin.mu;
-            let (vx, vsy, r_g, g_y) = (sc.vx, sc.vsy, sc.r_g, sc.g_y);
+            let (vx, r_g, g_y) = (sc.vx, sc.r_g, sc.g_y);
             let (xtx, xty) = sc.xt;
             let yw = sc.yw;
             let zc = sc.zc;
@@ -1005,27 +1132,31 @@ impl Plant {
             let m_rr = -c.f_rr * fz * r_g * vroll
                 / (vroll * vroll + ROLLING_RESISTANCE_BLEND_MPS * ROLLING_RESISTANCE_BLEND_MPS)
                     .sqrt();
-            // (P7) lateral relaxation, implicit: σ_y (A − A_n)/h + V_e A = −V_sy.
+            let (vx_hat, vsy_hat) = (sc.vx_hat, sc.vsy_hat);
+            // (P7) lateral relaxation, implicit with weight θ (X_θ = θ X + (1 − θ) X_n):
+            // σ_y (A − A_n)/h + V_e A_θ = −V_sy.
             let ta = ws.tan_alpha;
             let sy = c.sigma_y * inv_h;
-            let ta_next = (sy * ta - vsy) / (sy + ve);
-            let fy = f.fy_n + cy / (1.0 + ta * ta) * (ta_next - ta);
+            let ta_next = ((sy - (1.0 - theta) * ve) * ta - vsy_hat) / (sy + theta * ve);
+            // The force over the step: the linearised tire force at A_θ.
+            let fy = f.fy_n + theta * cy / (1.0 + ta * ta) * (ta_next - ta);
             // (P8) longitudinal relaxation and spin, implicit together (2×2 solve):
-            // σ_x (K − κ_n)/h + V_e K = −(V_x − W r),
-            // J (W − ω_n)/h = T + M_rr + g_y F_y − r (F_x,n + C_x (K − κ_n)).
+            // σ_x (K − κ_n)/h + V_e K_θ = −(V_x − W_θ r),
+            // J (W − ω_n)/h = T̄ + M_rr + g_y F_y − r (F_x,n + C_x (K_θ − κ_n)).
             let sx = c.sigma_x * inv_h;
             let jh = c.j_spin * inv_h;
-            let a11 = sx + ve;
-            let a12 = -r_g;
-            let b1 = sx * ws.kappa - vx;
-            let a21 = cx * r_g;
+            let a11 = sx + theta * ve;
+            let a12 = -theta * r_g;
+            let b1 = (sx - (1.0 - theta) * ve) * ws.kappa - vx_hat
+                + (1.0 - theta) * r_g * ws.omega_radps;
+            let a21 = theta * cx * r_g;
             let a22 = jh;
-            let b2 = jh * ws.omega_radps + ws.torque_nm + m_rr + g_y * fy
-                - r_g * (f.fx_n - cx * ws.kappa);
+            let b2 = jh * ws.omega_radps + sc.torque_mean + m_rr + g_y * fy
+                - r_g * (f.fx_n - theta * cx * ws.kappa);
             let inv_det = 1.0 / (a11 * a22 - a12 * a21);
             let mut k_next = (b1 * a22 - a12 * b2) * inv_det;
             let mut w_next = (a11 * b2 - a21 * b1) * inv_det;
-            let mut fx = f.fx_n + cx * (k_next - ws.kappa);
+            let mut fx = f.fx_n + theta * cx * (k_next - ws.kappa);
             let mut fy = fy;
             // The initial slope over-estimates the tangent of a saturated tire: never let
             // the linearisation push the force beyond the larger of the model's current
@@ -1038,14 +1169,22 @@ impl Plant {
             if mag2 > cap2 {
                 let spin = SpinLoad {
                     omega: ws.omega_radps,
-                    torque: ws.torque_nm + m_rr,
+                    torque: sc.torque_mean + m_rr,
                     g_y,
                     r_g,
                     jh,
                 };
                 (fx, fy, w_next, k_next) = capped(fx, fy, cap2 / mag2, spin, b1, a12, a11);
             }
-            let omega_dot = (w_next - ws.omega_radps) * inv_h;
+            let mut omega_dot = (w_next - ws.omega_radps) * inv_h;
+            if second_order {
+                // The body equations take every force at the start of the step: the tire
+                // model's force at the current slip state and the spin acceleration it
+                // gives with the delivered torque.
+                fx = f.fx_n;
+                fy = f.fy_n;
+                omega_dot = (ws.torque_nm + m_rr + g_y * fy - r_g * fx) * c.inv_j_spin;
+            }
             // Road force on the wheel, world frame: x̂_t F_x + ŷ_t F_y + ẑ F_z.
             let fw = V3::new(xtx * fx - xty * fy, xty * fx + xtx * fy, fz);
             let fb = r.tmul_v(fw);
@@ -1304,6 +1443,16 @@ fn capped(
 fn lag_factor(h: f64, tau: f64) -> f64 {
     if tau > 0.0 {
         1.0 - (-h / tau).exp()
+    } else {
+        1.0
+    }
+}
+
+/// Factor of the mean of a first-order lag over one step: with the command held, the mean
+/// output is y_n + (u − y_n)·(1 − (τ/h)(1 − exp(−h/τ))) (1 for τ = 0).
+fn lag_mean_factor(h: f64, tau: f64) -> f64 {
+    if tau > 0.0 {
+        1.0 - tau / h * (-(-h / tau).exp_m1())
     } else {
         1.0
     }

@@ -74,7 +74,7 @@ fn default_vehicle_runs_straight_and_deterministically() {
             steer_rad: 0.0,
             wheel_torque_nm: vec![torque; 16],
         };
-        for _ in 0..3000 {
+        for _ in 0..((3.0 / plant.step_s()).round() as usize) {
             plant.step(&inputs).unwrap();
         }
         let o = plant.outputs();
@@ -94,8 +94,9 @@ fn default_vehicle_launches_and_steers_without_blowing_up() {
         steer_rad: 0.0,
         wheel_torque_nm: vec![10_000.0; 16],
     };
-    for k in 0..8000 {
-        if k == 4000 {
+    let steps = (8.0 / plant.step_s()).round() as usize;
+    for k in 0..steps {
+        if k == steps / 2 {
             inputs.steer_rad = 0.1;
             inputs.wheel_torque_nm = vec![2000.0; 16];
         }

@@ -1,8 +1,9 @@
 //! SPEC §6 check 6: halving the step changes a lane-change trajectory by < 0.1 % of the
-//! lateral offset.
+//! lateral offset, at the default step. And the default scheme and step are no less accurate
+//! than the first-order scheme at 1 ms, both measured against a fine-step reference.
 mod common;
 
-use multiaxle_plant::{Plant, PlantInputs, PlantParams};
+use multiaxle_plant::{IntegrationScheme, Plant, PlantInputs, PlantParams};
 
 /// A double lane change by open-loop steering: one full sine period to the left lane, 1 s
 /// straight, one period back. Equal torque holds the speed (the PI uses the plant's own u).
@@ -24,15 +25,16 @@ fn trajectory(mut p: PlantParams, step: f64, amp: f64, period: f64) -> Vec<(f64,
     };
     let total = 3.0 + 2.0 * period;
     let n = (total / step).round() as usize;
-    let every = (1e-3 / step).round() as usize;
+    // Compared every 10 ms, an instant of every step tried here.
+    let every = (1e-2 / step).round() as usize;
     let mut out = Vec::new();
     let mut input = PlantInputs::zeros(plant.wheel_count());
     for k in 0..n {
         let t = plant.time_s();
         let tq = hold.torque(plant.outputs().body.u_mps, step);
         input.wheel_torque_nm.iter_mut().for_each(|x| *x = tq);
-        // Steering sampled at the fine grid's 1 ms points so both runs see the same input.
-        input.steer_rad = steer((t * 1e3 + 1e-9).floor() * 1e-3);
+        // Steering held over 10 ms (the driver's rate) so that every run sees the same input.
+        input.steer_rad = steer((t * 1e2 + 1e-9).floor() * 1e-2);
         plant.step(&input).unwrap();
         if (k + 1) % every == 0 {
             let s = plant.state();
@@ -42,27 +44,48 @@ fn trajectory(mut p: PlantParams, step: f64, amp: f64, period: f64) -> Vec<(f64,
     out
 }
 
+/// Largest distance between two trajectories sampled at the same instants \[m\].
+fn max_distance(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b.iter())
+        .map(|(p, q)| ((p.0 - q.0).powi(2) + (p.1 - q.1).powi(2)).sqrt())
+        .fold(0.0, f64::max)
+}
+
 fn check(name: &str, p: PlantParams, amp: f64, period: f64) {
-    let a = trajectory(p.clone(), 1e-3, amp, period);
-    let b = trajectory(p, 5e-4, amp, period);
+    let h = p.integration.step_s;
+    let a = trajectory(p.clone(), h, amp, period);
+    let b = trajectory(p.clone(), 0.5 * h, amp, period);
     let offset = a.iter().map(|q| q.1.abs()).fold(0.0, f64::max);
     let dy = a
         .iter()
         .zip(b.iter())
         .map(|(p, q)| (p.1 - q.1).abs())
         .fold(0.0, f64::max);
-    let dxy = a
-        .iter()
-        .zip(b.iter())
-        .map(|(p, q)| ((p.0 - q.0).powi(2) + (p.1 - q.1).powi(2)).sqrt())
-        .fold(0.0, f64::max);
+    let dxy = max_distance(&a, &b);
     println!(
-        "{name}: lateral offset {offset:.3} m, max |Δy| {dy:.3e} m = {:.4} %, max |Δ(x,y)| {dxy:.3e} m = {:.4} %",
+        "{name}: step {:.1} ms, lateral offset {offset:.3} m, max |Δy| {dy:.3e} m = {:.4} %, max |Δ(x,y)| {dxy:.3e} m = {:.4} %",
+        h * 1e3,
         100.0 * dy / offset,
         100.0 * dxy / offset
     );
     assert!(offset > 2.5);
     assert!(dxy < 1e-3 * offset);
+
+    // Against a reference at 1/16 of the default step: the default must be at least as
+    // accurate as the first-order scheme at 1 ms.
+    let reference = trajectory(p.clone(), h / 16.0, amp, period);
+    let err_default = max_distance(&a, &reference);
+    let mut euler = p;
+    euler.integration.scheme = IntegrationScheme::SemiImplicitEuler;
+    let err_euler_1ms = max_distance(&trajectory(euler, 1e-3, amp, period), &reference);
+    println!(
+        "{name}: error against the reference: default {:.4} %, first-order scheme at 1 ms {:.4} %",
+        100.0 * err_default / offset,
+        100.0 * err_euler_1ms / offset
+    );
+    assert!(err_default < err_euler_1ms);
 }
 
 #[test]
@@ -83,4 +106,11 @@ fn halving_the_step_car() {
         0.02,
         2.5,
     );
+}
+
+#[test]
+fn halving_the_step_builtin_8x8() {
+    // The default vehicle file as shipped: UA tires, steering-actuator lag.
+    let v = multiaxle_vehicle::Vehicle::builtin("paper-8x8").unwrap();
+    check("paper-8x8 (file)", PlantParams::from_vehicle(&v), 0.03, 3.0);
 }

@@ -188,7 +188,7 @@ fn accelerating(p: PlantParams, label: &str, torque: f64) {
     plant.set_forward_speed(20.0 / 3.6);
     let mut input = PlantInputs::zeros(plant.wheel_count());
     input.wheel_torque_nm.iter_mut().for_each(|t| *t = torque);
-    for _ in 0..4000 {
+    for _ in 0..((4.0 / plant.step_s()).round() as usize) {
         plant.step(&input).unwrap();
     }
     println!(

@@ -20,7 +20,7 @@ fn heavy_builtin_tires_launch_and_step_steer() {
         let mut plant = Plant::with_road(p.clone(), Road::Uniform { mu: 0.4 }).unwrap();
         let mut input = PlantInputs::zeros(16);
         let mut worst: f64 = 0.0;
-        for _ in 0..5000 {
+        for _ in 0..((5.0 / plant.step_s()).round() as usize) {
             let o = plant.outputs();
             for (j, t) in input.wheel_torque_nm.iter_mut().enumerate() {
                 *t = o.wheels[j].torque_limits_nm.1;
@@ -44,8 +44,8 @@ fn heavy_builtin_tires_launch_and_step_steer() {
         plant.set_forward_speed(60.0 / 3.6);
         let mut input = PlantInputs::zeros(16);
         input.wheel_torque_nm.iter_mut().for_each(|t| *t = 800.0);
-        for k in 0..12_000 {
-            input.steer_rad = if k >= 1000 { 0.05 } else { 0.0 };
+        for _ in 0..((12.0 / plant.step_s()).round() as usize) {
+            input.steer_rad = if plant.time_s() >= 1.0 { 0.05 } else { 0.0 };
             plant.step(&input).unwrap_or_else(|e| panic!("{name}: {e}"));
         }
         let b = plant.outputs().body;

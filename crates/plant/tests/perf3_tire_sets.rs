@@ -20,7 +20,7 @@ fn run(p: PlantParams) -> Vec<u64> {
     plant.set_forward_speed(60.0 / 3.6);
     let mut input = PlantInputs::zeros(plant.wheel_count());
     let mut log = Vec::new();
-    for k in 0..3000 {
+    for k in 0..((3.0 / plant.step_s()).round() as usize) {
         let t = k as f64 * plant.step_s();
         input.steer_rad = if t > 0.5 { 0.04 } else { 0.0 };
         input.wheel_torque_nm.iter_mut().for_each(|w| *w = 900.0);

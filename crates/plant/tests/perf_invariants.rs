@@ -16,7 +16,7 @@ fn run(p: PlantParams) -> Vec<String> {
     let n = plant.wheel_count();
     let mut input = PlantInputs::zeros(n);
     let mut log = Vec::new();
-    for k in 0..3000 {
+    for k in 0..((3.0 / plant.step_s()).round() as usize) {
         let t = k as f64 * plant.step_s();
         input.steer_rad = if t > 0.5 { 0.05 } else { 0.0 };
         for (j, tq) in input.wheel_torque_nm.iter_mut().enumerate() {
@@ -50,7 +50,7 @@ fn wheel_record_is_consistent() {
     let mut input = PlantInputs::zeros(plant.wheel_count());
     input.steer_rad = 0.05;
     input.wheel_torque_nm.iter_mut().for_each(|t| *t = 1500.0);
-    for _ in 0..1500 {
+    for _ in 0..((1.5 / plant.step_s()).round() as usize) {
         plant.step(&input).unwrap();
     }
     let tan_alpha: Vec<f64> = plant.state().wheels.iter().map(|w| w.tan_alpha).collect();

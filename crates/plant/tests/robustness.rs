@@ -15,7 +15,7 @@ fn standstill_to_120_kmh_and_back() {
         let mut t_stop = f64::INFINITY;
         let mut phase = 0;
         let mut max_u: f64 = 0.0;
-        for k in 0..150_000 {
+        for _ in 0..((150.0 / plant.step_s()).round() as usize) {
             let o = plant.outputs();
             let u = o.body.u_mps;
             max_u = max_u.max(u);
@@ -38,7 +38,7 @@ fn standstill_to_120_kmh_and_back() {
             }
             // A little steering on the way to exercise the lateral states.
             input.steer_rad = if phase == 0 {
-                0.01 * (0.5 * k as f64 * 1e-3).sin()
+                0.01 * (0.5 * plant.time_s()).sin()
             } else {
                 0.0
             };
@@ -67,15 +67,17 @@ fn non_finite_input_is_reported_with_time_and_state() {
         let mut plant = Plant::new(p).unwrap();
         plant.set_forward_speed(10.0);
         let mut input = PlantInputs::zeros(plant.wheel_count());
-        for _ in 0..100 {
+        let steps = (0.1 / plant.step_s()).round() as usize;
+        for _ in 0..steps {
             plant.step(&input).unwrap();
         }
+        let t_bad = (steps + 1) as f64 * plant.step_s();
         input.wheel_torque_nm[3] = f64::NAN;
         let err = plant.step(&input).unwrap_err();
         println!("{name}: {err}");
         match &err {
             PlantError::NonFinite { time_s, state } => {
-                assert!((time_s - 0.101).abs() < 1e-9);
+                assert!((time_s - t_bad).abs() < 1e-9);
                 assert_eq!(state, "wheel[3].torque_nm");
             }
             e => panic!("{name}: wrong error {e:?}"),
@@ -124,7 +126,7 @@ fn failed_motor_gives_no_torque() {
     plant.set_motor_failed(2, true);
     let mut input = PlantInputs::zeros(4);
     input.wheel_torque_nm.iter_mut().for_each(|t| *t = 300.0);
-    for _ in 0..200 {
+    for _ in 0..((0.2 / plant.step_s()).round() as usize) {
         plant.step(&input).unwrap();
     }
     let w = &plant.outputs().wheels;
@@ -132,7 +134,7 @@ fn failed_motor_gives_no_torque() {
     assert!(w[3].torque_nm > 290.0);
     // Asymmetric drive yaws the car to the left? Right rear (index 3) drives, left rear
     // does not: the yaw moment −y ΔF is positive (left) for the right wheel at y < 0.
-    for _ in 0..1000 {
+    for _ in 0..((1.0 / plant.step_s()).round() as usize) {
         plant.step(&input).unwrap();
     }
     assert!(plant.outputs().body.r_radps > 0.0);

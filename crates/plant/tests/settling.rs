@@ -76,7 +76,7 @@ fn rest_is_an_equilibrium() {
         let z0 = plant.state().position_m[2];
         let fz0 = common::static_loads(&plant);
         let input = multiaxle_plant::PlantInputs::zeros(plant.wheel_count());
-        for _ in 0..2000 {
+        for _ in 0..((2.0 / plant.step_s()).round() as usize) {
             plant.step(&input).unwrap();
         }
         let dz = (plant.state().position_m[2] - z0).abs();

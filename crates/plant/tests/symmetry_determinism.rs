@@ -26,7 +26,7 @@ fn manoeuvre(plant: &mut Plant) -> Vec<String> {
     let n = plant.wheel_count();
     let mut input = PlantInputs::zeros(n);
     let mut log = Vec::new();
-    for k in 0..4000 {
+    for k in 0..((4.0 / plant.step_s()).round() as usize) {
         let t = k as f64 * plant.step_s();
         input.steer_rad = 0.05 * (1.5 * t).sin();
         for (j, tq) in input.wheel_torque_nm.iter_mut().enumerate() {
