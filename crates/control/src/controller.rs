@@ -125,7 +125,7 @@ pub struct ControllerParams {
 fn nominal_yaw_capacity(wheels: &[WheelParams]) -> f64 {
     wheels
         .iter()
-        .map(|w| NOMINAL_MU * w.static_load_n * libm::fabs(w.y_m))
+        .map(|w| NOMINAL_MU * w.static_load_n * w.y_m.abs())
         .sum()
 }
 
@@ -401,6 +401,20 @@ impl StepReport {
         }
     }
 
+    /// Sets everything except `wheel_count` and the per-wheel data to the values of
+    /// [`StepReport::empty`], with flags `faults`.
+    fn clear_totals(&mut self, faults: Faults) {
+        self.upper = UpperOutput::default();
+        self.m_z_request_nm = 0.0;
+        self.m_z_limit_nm = 0.0;
+        self.m_z_nm = 0.0;
+        self.instability = Instability::default();
+        self.f_x_max_n = 0.0;
+        self.delta_f_b_n = 0.0;
+        self.sum_delta_f_a_n = 0.0;
+        self.faults = faults;
+    }
+
     /// The wheels in use.
     pub fn wheels(&self) -> &[WheelReport] {
         self.wheels.get(..self.wheel_count).unwrap_or(&[])
@@ -452,7 +466,14 @@ struct Wheel {
 }
 
 fn in_range(v: f64, max: f64) -> bool {
-    v.is_finite() && libm::fabs(v) <= max
+    v.abs() <= finite_cap(max)
+}
+
+/// `max` capped at the largest finite f64. For a non-NaN `max` (the limits are validated),
+/// |v| ≤ finite_cap(max) is false for ±∞ and NaN and equals |v| ≤ max otherwise, so it is
+/// `v.is_finite() && |v| ≤ max` in one comparison.
+fn finite_cap(max: f64) -> f64 {
+    max.min(f64::MAX)
 }
 
 fn finite_or_zero(v: f64) -> f64 {
@@ -485,21 +506,32 @@ fn validate(m: &Measurements, n: usize, lim: &MeasurementLimits) -> Faults {
     if m.wheel_count != n {
         f.set(Faults::WHEEL_COUNT);
     }
+    // Whether every wheel passes each check, accumulated with `&` rather than `&&` and `if`:
+    // every test is a side-effect-free comparison, and the straight-line loop costs less than a
+    // branch per test (the flags only record that some wheel failed, not which one).
+    let (c_steer, c_load, c_lateral) = (
+        finite_cap(lim.max_steer_rad),
+        finite_cap(lim.max_normal_load_n),
+        finite_cap(lim.max_lateral_force_n),
+    );
+    let (c_spin, c_mu) = (finite_cap(lim.max_spin_rad_s), finite_cap(lim.max_mu));
+    let (mut steer, mut load, mut lateral, mut spin, mut mu) = (true, true, true, true, true);
     for w in m.wheels.iter().take(n) {
-        if !in_range(w.steer_rad, lim.max_steer_rad) {
-            f.set(Faults::WHEEL_STEER);
-        }
-        if !(in_range(w.normal_load_n, lim.max_normal_load_n) && w.normal_load_n >= 0.0) {
-            f.set(Faults::WHEEL_LOAD);
-        }
-        if !in_range(w.lateral_force_n, lim.max_lateral_force_n) {
-            f.set(Faults::WHEEL_LATERAL);
-        }
-        if !in_range(w.spin_rad_s, lim.max_spin_rad_s) {
-            f.set(Faults::WHEEL_SPIN);
-        }
-        if !(in_range(w.road_mu, lim.max_mu) && w.road_mu >= 0.0) {
-            f.set(Faults::WHEEL_MU);
+        steer &= w.steer_rad.abs() <= c_steer;
+        load &= (w.normal_load_n >= 0.0) & (w.normal_load_n <= c_load);
+        lateral &= w.lateral_force_n.abs() <= c_lateral;
+        spin &= w.spin_rad_s.abs() <= c_spin;
+        mu &= (w.road_mu >= 0.0) & (w.road_mu <= c_mu);
+    }
+    for (ok, flag) in [
+        (steer, Faults::WHEEL_STEER),
+        (load, Faults::WHEEL_LOAD),
+        (lateral, Faults::WHEEL_LATERAL),
+        (spin, Faults::WHEEL_SPIN),
+        (mu, Faults::WHEEL_MU),
+    ] {
+        if !ok {
+            f.set(flag);
         }
     }
     f
@@ -535,6 +567,39 @@ pub struct Controller {
     pids: [SlipPid; MAX_WHEELS],
     demand: DemandHold,
     report: StepReport,
+    scratch: Scratch,
+}
+
+/// Per-wheel working arrays of [`Controller::step`]. Kept in the controller so a step does not
+/// zero ten MAX_WHEELS-sized arrays on the stack; only entries 0..n are used, and each is
+/// written before it is read in the same step, so stale values never leak into a result.
+#[derive(Clone, Copy, Debug)]
+struct Scratch {
+    lambda: [f64; MAX_WHEELS],
+    sin_delta: [f64; MAX_WHEELS],
+    cos_delta: [f64; MAX_WHEELS],
+    fz: [f64; MAX_WHEELS],
+    mu: [f64; MAX_WHEELS],
+    fy: [f64; MAX_WHEELS],
+    flim: [f64; MAX_WHEELS],
+    fx0: [f64; MAX_WHEELS],
+    dfa: [f64; MAX_WHEELS],
+    dfb: [f64; MAX_WHEELS],
+}
+
+impl Scratch {
+    const ZERO: Scratch = Scratch {
+        lambda: [0.0; MAX_WHEELS],
+        sin_delta: [0.0; MAX_WHEELS],
+        cos_delta: [1.0; MAX_WHEELS],
+        fz: [0.0; MAX_WHEELS],
+        mu: [0.0; MAX_WHEELS],
+        fy: [0.0; MAX_WHEELS],
+        flim: [0.0; MAX_WHEELS],
+        fx0: [0.0; MAX_WHEELS],
+        dfa: [0.0; MAX_WHEELS],
+        dfb: [0.0; MAX_WHEELS],
+    };
 }
 
 impl Controller {
@@ -572,6 +637,7 @@ impl Controller {
             pids: [SlipPid::default(); MAX_WHEELS],
             demand: DemandHold { last: 0.0 },
             report: StepReport::empty(n),
+            scratch: Scratch::ZERO,
         })
     }
 
@@ -629,37 +695,53 @@ impl Controller {
         if faults.is_safe_mode() {
             return self.safe_step(m, faults, demand);
         }
-        let mut rep = StepReport::empty(n);
+        // The report and the per-wheel arrays are updated in place rather than rebuilt: every
+        // entry 0..n is overwritten below and entries n.. never change from their construction
+        // values, so re-zeroing MAX_WHEELS-sized arrays each step would be wasted work.
+        let Self {
+            params,
+            upper,
+            wheels,
+            pids,
+            report: rep,
+            scratch: s,
+            ..
+        } = self;
+        let nw = n.min(MAX_WHEELS);
         rep.faults = faults;
 
         // Per-wheel inputs (SPEC §5): lever arms from the measured steering, loads, limits.
-        let mut lambda = [0.0; MAX_WHEELS];
-        let mut cosd = [1.0; MAX_WHEELS];
-        let mut sind = [0.0; MAX_WHEELS];
-        let mut fz = [0.0; MAX_WHEELS];
-        let mut mu = [0.0; MAX_WHEELS];
-        let mut fy = [0.0; MAX_WHEELS];
-        let mut flim = [0.0; MAX_WHEELS];
         let mut yaw_cap = 0.0;
-        for j in 0..n.min(MAX_WHEELS) {
-            let (Some(w), Some(wm)) = (self.wheels.get(j), m.wheels.get(j)) else {
+        // (bits of δ, sin δ, cos δ) of the previous wheel: both wheels of an axle normally share
+        // δ, so sincos is reused when the bit pattern repeats (the same input gives the same
+        // output, so this is exact).
+        let mut last_angle: Option<(u64, f64, f64)> = None;
+        for j in 0..nw {
+            let (Some(w), Some(wm)) = (wheels.get(j), m.wheels.get(j)) else {
                 break;
             };
-            let (s, c) = libm::sincos(wm.steer_rad);
-            sind[j] = s;
-            cosd[j] = c;
-            lambda[j] = lower::lever_arm(w.x, w.y, s, c);
-            fz[j] = wm.normal_load_n;
-            mu[j] = wm.road_mu;
-            fy[j] = wm.lateral_force_n;
-            flim[j] = w.motor.wheel_torque_limit_nm(wm.spin_rad_s) / w.radius;
-            yaw_cap += libm::fabs(lambda[j]) * mu[j] * fz[j];
+            let delta = wm.steer_rad;
+            let (sn, c) = match last_angle {
+                Some((bits, sn, c)) if bits == delta.to_bits() => (sn, c),
+                // Unsteered wheel: sin ±0 = ±0 and cos ±0 = 1 exactly, no call needed.
+                _ if delta == 0.0 => (delta, 1.0),
+                _ => libm::sincos(delta),
+            };
+            last_angle = Some((delta.to_bits(), sn, c));
+            s.sin_delta[j] = sn;
+            s.cos_delta[j] = c;
+            s.lambda[j] = lower::lever_arm(w.x, w.y, sn, c);
+            s.fz[j] = wm.normal_load_n;
+            s.mu[j] = wm.road_mu;
+            s.fy[j] = wm.lateral_force_n;
+            s.flim[j] = w.motor.wheel_torque_limit_nm(wm.spin_rad_s) / w.radius;
+            yaw_cap += s.lambda[j].abs() * s.mu[j] * s.fz[j];
         }
-        let lambda = &lambda[..n];
-        let fz = &fz[..n];
+        let lambda = &s.lambda[..nw];
+        let fz = &s.fz[..nw];
 
         // Upper level (SPEC §4): M_z = M_ff + M_fb, capped.
-        let up = self.upper.step(
+        let up = upper.step(
             m.speed_mps,
             m.sideslip_rad,
             m.yaw_rate_rad_s,
@@ -667,9 +749,9 @@ impl Controller {
             dt,
         );
         let request = up.m_ff_nm + up.m_fb_nm;
-        let mut cap = self.params.upper.yaw_moment_max_nm;
-        if self.params.friction_yaw_limit {
-            cap = libm::fmin(cap, yaw_cap);
+        let mut cap = params.upper.yaw_moment_max_nm;
+        if params.friction_yaw_limit {
+            cap = cap.min(yaw_cap);
         }
         let m_z = finite_or_zero(request.clamp(-cap, cap));
         rep.upper = up;
@@ -678,52 +760,50 @@ impl Controller {
         rep.m_z_nm = m_z;
 
         // Lower level: F_x0, ΔF_a (23)–(25), ΔF_b (26)–(27).
-        let mut fx0 = [0.0; MAX_WHEELS];
-        lower::initial_distribution(self.params.initial_distribution, demand, fz, &mut fx0[..n]);
-        let mut dfa = [0.0; MAX_WHEELS];
-        self.params.allocation.distribute(
+        lower::initial_distribution(params.initial_distribution, demand, fz, &mut s.fx0[..nw]);
+        params.allocation.distribute(
             &AllocationInput {
                 yaw_moment_nm: m_z,
                 lever_arm_m: lambda,
                 normal_load_n: fz,
-                initial_force_n: &fx0[..n],
-                force_limit_n: &flim[..n],
+                initial_force_n: &s.fx0[..nw],
+                force_limit_n: &s.flim[..nw],
             },
-            &mut dfa[..n],
+            &mut s.dfa[..nw],
         );
         let inst =
-            self.params
+            params
                 .safety
                 .instability(m.speed_mps, up.beta_error_rad, up.yaw_rate_error_rad_s);
-        let fx_max = lower::longitudinal_capacity(&mu[..n], fz, &fy[..n]);
-        let mut dfb = [0.0; MAX_WHEELS];
+        let fx_max = lower::longitudinal_capacity(&s.mu[..nw], fz, &s.fy[..nw]);
         let want = inst.p * fx_max;
-        let applied = lower::safety_reduction(want, lambda, fz, &mut dfb[..n]);
+        let applied = lower::safety_reduction(want, lambda, fz, &mut s.dfb[..nw]);
         if want != 0.0 && applied == 0.0 {
             rep.faults.set(Faults::SAFETY_SPLIT);
         }
         rep.instability = inst;
         rep.f_x_max_n = fx_max;
         rep.delta_f_b_n = applied;
-        rep.sum_delta_f_a_n = dfa[..n].iter().sum();
+        rep.sum_delta_f_a_n = s.dfa[..nw].iter().sum();
 
         // Envelope clamp, slip PID, torque (SPEC §5 "Actuator limits", "Wheel-slip control").
         let (u, r) = (m.speed_mps, m.yaw_rate_rad_s);
         let v = u * libm::tan(m.sideslip_rad);
-        let slip_p = self.params.slip;
+        let slip_p = params.slip;
         let mut out = [0.0; MAX_WHEELS];
-        for j in 0..n.min(MAX_WHEELS) {
+        for j in 0..nw {
             let (Some(w), Some(wm), Some(pid), Some(o), Some(wr)) = (
-                self.wheels.get(j),
+                wheels.get(j),
                 m.wheels.get(j),
-                self.pids.get_mut(j),
+                pids.get_mut(j),
                 out.get_mut(j),
                 rep.wheels.get_mut(j),
             ) else {
                 break;
             };
-            let fx = fx0[j] + dfa[j] - dfb[j];
-            let fx_cl = fx.clamp(-flim[j], flim[j]);
+            let (fx0, dfa, dfb, flim) = (s.fx0[j], s.dfa[j], s.dfb[j], s.flim[j]);
+            let fx = fx0 + dfa - dfb;
+            let fx_cl = fx.clamp(-flim, flim);
             if fx != fx_cl {
                 rep.faults.set(Faults::SATURATED);
             }
@@ -731,9 +811,9 @@ impl Controller {
             // Hub velocity in the wheel frame: body velocity plus r × position, rotated by δ_j.
             let vx_body = u - r * w.y;
             let vy_body = v + r * w.x;
-            let vx = vx_body * cosd[j] + vy_body * sind[j];
+            let vx = vx_body * s.cos_delta[j] + vy_body * s.sin_delta[j];
             let kappa = slip_p.slip(wm.spin_rad_s, w.radius, vx);
-            let target = slip_p.target(mu[j]);
+            let target = slip_p.target(s.mu[j]);
             let cut = if slip_p.enabled {
                 let dir = if t_cmd > 0.0 {
                     1.0
@@ -758,12 +838,12 @@ impl Controller {
             }
             *o = t;
             *wr = WheelReport {
-                lever_arm_m: lambda[j],
-                f_x0_n: fx0[j],
-                delta_f_a_n: dfa[j],
-                delta_f_b_n: dfb[j],
-                force_limit_n: flim[j],
-                torque_limit_nm: flim[j] * w.radius,
+                lever_arm_m: s.lambda[j],
+                f_x0_n: fx0,
+                delta_f_a_n: dfa,
+                delta_f_b_n: dfb,
+                force_limit_n: flim,
+                torque_limit_nm: flim * w.radius,
                 force_n: fx_cl,
                 slip: kappa,
                 slip_target: target,
@@ -771,7 +851,6 @@ impl Controller {
                 torque_nm: t,
             };
         }
-        self.report = rep;
         WheelTorques {
             count: n,
             torque_nm: out,
@@ -789,8 +868,9 @@ impl Controller {
             p.reset();
         }
         let omega_ref = common_wheel_speed(m, n, self.params.limits.max_spin_rad_s);
-        let mut rep = StepReport::empty(n);
-        rep.faults = faults;
+        // In place, as in `step`: wheel entries 0..n are overwritten whole below.
+        let rep = &mut self.report;
+        rep.clear_totals(faults);
         let mut out = [0.0; MAX_WHEELS];
         let share = demand / n as f64;
         for ((w, o), wr) in self
@@ -817,7 +897,6 @@ impl Controller {
                 ..WheelReport::default()
             };
         }
-        self.report = rep;
         WheelTorques {
             count: n,
             torque_nm: out,
@@ -832,7 +911,7 @@ fn common_wheel_speed(m: &Measurements, n: usize, max: f64) -> f64 {
     let mut best = f64::NAN;
     for w in m.wheels.iter().take(n) {
         if in_range(w.spin_rad_s, max) {
-            let s = libm::fabs(w.spin_rad_s);
+            let s = w.spin_rad_s.abs();
             if !(s <= best) {
                 best = s;
             }
@@ -898,7 +977,7 @@ impl MDrive {
         let (mut sum, mut cnt) = (0.0, 0usize);
         for w in m.wheels.iter().take(n) {
             if in_range(w.spin_rad_s, self.limits.max_spin_rad_s) {
-                sum += libm::fabs(w.spin_rad_s);
+                sum += w.spin_rad_s.abs();
                 cnt += 1;
             }
         }
@@ -908,7 +987,7 @@ impl MDrive {
             .iter()
             .take(n)
             .map(|w| w.motor.wheel_torque_limit_nm(omega))
-            .fold(f64::INFINITY, libm::fmin);
+            .fold(f64::INFINITY, f64::min);
         let t_req = demand * self.mean_radius / n as f64;
         let t = finite_or_zero(t_req.clamp(-t_lim, t_lim));
         let mut f = faults;

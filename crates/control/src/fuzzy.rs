@@ -255,16 +255,16 @@ impl FuzzyEngine {
         let c = &self.config;
         let x1 = c.r12.clamp(r12);
         let x2 = c.speed_kmh.clamp(speed_kmh);
-        let mut w = [0.0; MAX_SETS];
+        let mut w = [0.0f64; MAX_SETS];
         for (row, ms) in c.rules.iter().zip(c.speed_kmh.active()) {
             let mu2 = ms.degree(x2);
             if mu2 <= 0.0 {
                 continue;
             }
             for (&out, mr) in row.iter().zip(c.r12.active()) {
-                let fire = libm::fmin(mu2, mr.degree(x1));
+                let fire = mu2.min(mr.degree(x1));
                 if let Some(slot) = w.get_mut(out as usize) {
-                    *slot = libm::fmax(*slot, fire);
+                    *slot = slot.max(fire);
                 }
             }
         }
@@ -283,12 +283,26 @@ impl FuzzyEngine {
     /// clamped).
     pub fn centroid(&self, w: &[f64; MAX_SETS]) -> f64 {
         let out = &self.config.weight;
-        let sets = out.active();
         let (lo, hi) = (out.min, out.max);
-        let mut strength = [0.0; MAX_SETS];
-        for (s, &wi) in strength.iter_mut().zip(w.iter()) {
-            *s = if wi.is_nan() { 0.0 } else { wi.clamp(0.0, 1.0) };
+        // The sets that fire, in set order, with their clip levels and edges computed once:
+        // inactive sets contribute neither breakpoints nor aggregate values.
+        let mut act = [ActiveSet::NONE; MAX_SETS];
+        let mut na = 0usize;
+        for (m, &wi) in out.active().iter().zip(w.iter()) {
+            let wk = if wi.is_nan() { 0.0 } else { wi.clamp(0.0, 1.0) };
+            if wk > 0.0 {
+                if let Some(slot) = act.get_mut(na) {
+                    *slot = ActiveSet {
+                        set: *m,
+                        level: wk,
+                        edges: [m.rising(), m.falling()],
+                    };
+                    na += 1;
+                }
+            }
         }
+        let act = act.get(..na).unwrap_or(&[]);
+
         let mut pts = [0.0; MAX_BREAKS];
         let mut n = 0usize;
         let mut push = |y: f64| {
@@ -299,34 +313,24 @@ impl FuzzyEngine {
                 }
             }
         };
-        push(lo);
-        push(hi);
-        for (k, m) in sets.iter().enumerate() {
-            let wk = strength[k];
-            if wk <= 0.0 {
-                continue;
-            }
+        // (The universe ends themselves are the integration limits, never interior points.)
+        for (k, ak) in act.iter().enumerate() {
+            let m = &ak.set;
             push(m.a);
             push(m.b);
             push(m.c);
             push(m.d);
-            let edges_k = [m.rising(), m.falling()];
-            for e in edges_k.iter().flatten() {
+            for e in ak.edges.iter().flatten() {
                 // Where this edge meets any active clip level (its own included).
-                for &wl in strength.iter().take(sets.len()) {
-                    if wl > 0.0 {
-                        let y = (wl - e.t) / e.s;
-                        if y >= e.lo && y <= e.hi {
-                            push(y);
-                        }
+                for al in act {
+                    let y = (al.level - e.t) / e.s;
+                    if y >= e.lo && y <= e.hi {
+                        push(y);
                     }
                 }
                 // Crossings with the edges of the later active sets.
-                for (l, ml) in sets.iter().enumerate().skip(k + 1) {
-                    if strength[l] <= 0.0 {
-                        continue;
-                    }
-                    for f in [ml.rising(), ml.falling()].iter().flatten() {
+                for al in act.iter().skip(k + 1) {
+                    for f in al.edges.iter().flatten() {
                         if e.s != f.s {
                             let y = (f.t - e.t) / (e.s - f.s);
                             if y >= e.lo && y <= e.hi && y >= f.lo && y <= f.hi {
@@ -341,10 +345,15 @@ impl FuzzyEngine {
         insertion_sort(pts);
 
         let agg = |y: f64| {
+            // Plain comparisons instead of f64::min/max: every operand is a finite
+            // non-negative number (a membership degree or a clip level in (0, 1]), so the NaN
+            // handling of min/max is never needed and the result is the same.
             let mut v = 0.0f64;
-            for (m, &wk) in sets.iter().zip(strength.iter()) {
-                if wk > 0.0 {
-                    v = libm::fmax(v, libm::fmin(wk, m.degree(y)));
+            for a in act {
+                let d = a.set.degree(y);
+                let c = if d < a.level { d } else { a.level };
+                if c > v {
+                    v = c;
                 }
             }
             v
@@ -374,13 +383,34 @@ impl FuzzyEngine {
     }
 }
 
+/// An output set that fires, as [`FuzzyEngine::centroid`] uses it.
+#[derive(Clone, Copy)]
+struct ActiveSet {
+    set: Membership,
+    /// Clip level in (0, 1].
+    level: f64,
+    /// Rising and falling edge (absent where vertical).
+    edges: [Option<Edge>; 2],
+}
+
+impl ActiveSet {
+    const NONE: ActiveSet = ActiveSet {
+        set: Membership::triangle(0.0, 0.0, 0.0),
+        level: 0.0,
+        edges: [None, None],
+    };
+}
+
+/// Stable in-place sort of a short slice (a few dozen breakpoints): shifts instead of swapping.
 fn insertion_sort(v: &mut [f64]) {
     for i in 1..v.len() {
+        let x = v[i];
         let mut j = i;
-        while j > 0 && v[j - 1] > v[j] {
-            v.swap(j - 1, j);
+        while j > 0 && v[j - 1] > x {
+            v[j] = v[j - 1];
             j -= 1;
         }
+        v[j] = x;
     }
 }
 
@@ -392,10 +422,7 @@ pub fn gain_relation(g_ff1: f64, g_ff2: f64, g1_ref: f64, g2_ref: f64) -> f64 {
     if !s.is_finite() || s == 0.0 || !(g1_ref > 0.0) || !(g2_ref > 0.0) {
         return 0.0;
     }
-    let mag = libm::fmin(
-        1.0,
-        libm::fmin(libm::fabs(g_ff1) / g1_ref, libm::fabs(g_ff2) / g2_ref),
-    );
+    let mag = 1.0f64.min((g_ff1.abs() / g1_ref).min(g_ff2.abs() / g2_ref));
     if s > 0.0 {
         mag
     } else {

@@ -32,11 +32,11 @@ pub fn initial_distribution(
     if n == 0 {
         return;
     }
-    let total: f64 = fz_n.iter().take(n).map(|f| libm::fmax(*f, 0.0)).sum();
+    let total: f64 = fz_n.iter().take(n).map(|f| f.max(0.0)).sum();
     let equal = demand_n / n as f64;
     for (o, &fz) in out_n.iter_mut().zip(fz_n.iter()) {
         *o = match how {
-            InitialDistribution::ByLoad if total > 0.0 => demand_n * libm::fmax(fz, 0.0) / total,
+            InitialDistribution::ByLoad if total > 0.0 => demand_n * fz.max(0.0) / total,
             _ => equal,
         };
     }
@@ -98,19 +98,19 @@ pub fn rule_based_distribution(
     for o in out_n.iter_mut() {
         *o = 0.0;
     }
-    let total: f64 = fz_n.iter().map(|f| libm::fmax(*f, 0.0)).sum();
+    let total: f64 = fz_n.iter().map(|f| f.max(0.0)).sum();
     if !(total > 0.0) || !m_z_nm.is_finite() {
         return 0.0;
     }
     let lever: f64 = lambda_m
         .iter()
         .zip(fz_n.iter())
-        .map(|(l, f)| libm::fmax(*f, 0.0) / total * libm::fabs(*l))
+        .map(|(l, f)| f.max(0.0) / total * l.abs())
         .sum();
     if !(lever > 0.0) {
         return 0.0;
     }
-    let f0 = libm::fabs(m_z_nm) / lever;
+    let f0 = m_z_nm.abs() / lever;
     for ((o, &l), &fz) in out_n.iter_mut().zip(lambda_m.iter()).zip(fz_n.iter()) {
         let s = m_z_nm * l;
         let sign = if s > 0.0 {
@@ -120,7 +120,7 @@ pub fn rule_based_distribution(
         } else {
             0.0
         };
-        *o = sign * libm::fmax(fz, 0.0) / total * f0;
+        *o = sign * fz.max(0.0) / total * f0;
     }
     f0
 }
@@ -187,9 +187,9 @@ impl SafetyParams {
 
     /// p1, p2, p3 and p for speed u \[m/s\] and the errors Δβ \[rad\], Δr \[rad/s\] (eq. (27)).
     pub fn instability(&self, u_mps: f64, d_beta_rad: f64, d_r_rad_s: f64) -> Instability {
-        let x = libm::fabs(u_mps) / self.top_speed_mps;
-        let p1 = libm::fmin(1.0, x * x * x);
-        let sig = |c: f64, e: f64, d: f64| 1.0 / (1.0 + libm::exp(-c * (libm::fabs(e) - d)));
+        let x = u_mps.abs() / self.top_speed_mps;
+        let p1 = 1.0f64.min(x * x * x);
+        let sig = |c: f64, e: f64, d: f64| 1.0 / (1.0 + libm::exp(-c * (e.abs() - d)));
         let p2 = sig(self.c2_per_rad, d_beta_rad, self.d2_rad);
         let p3 = sig(self.c3_s_per_rad, d_r_rad_s, self.d3_rad_s);
         let ok = |v: f64| if v.is_finite() { v } else { 0.0 };
@@ -210,8 +210,8 @@ pub fn longitudinal_capacity(mu: &[f64], fz_n: &[f64], fy_n: &[f64]) -> f64 {
         .zip(fz_n.iter())
         .zip(fy_n.iter())
         .map(|((m, fz), fy)| {
-            let c = m * libm::fmax(*fz, 0.0);
-            libm::sqrt(libm::fmax(0.0, c * c - fy * fy))
+            let c = m * fz.max(0.0);
+            libm::sqrt(0.0f64.max(c * c - fy * fy))
         })
         .sum()
 }
@@ -235,7 +235,7 @@ pub fn safety_reduction(
     }
     let (mut wp, mut wm, mut mp, mut mm) = (0.0, 0.0, 0.0, 0.0);
     for (&l, &f) in lambda_m.iter().zip(fz_n.iter()) {
-        let f = libm::fmax(f, 0.0);
+        let f = f.max(0.0);
         if l >= 0.0 {
             wp += f;
             mp += f * l;
@@ -250,7 +250,7 @@ pub fn safety_reduction(
     let lp = if wp > 0.0 { mp / wp } else { 0.0 };
     let lm = if wm > 0.0 { mm / wm } else { 0.0 };
     let denom = lp - lm; // ≥ 0 because Λ_+ ≥ 0 > Λ_−
-    let (fp, fm) = if denom > 1e-12 * (libm::fabs(lp) + libm::fabs(lm) + 1e-300) && denom > 0.0 {
+    let (fp, fm) = if denom > 1e-12 * (lp.abs() + lm.abs() + 1e-300) && denom > 0.0 {
         if wp > 0.0 && wm > 0.0 {
             (-delta_f_b_n * lm / denom, delta_f_b_n * lp / denom)
         } else {
@@ -263,7 +263,7 @@ pub fn safety_reduction(
         (delta_f_b_n * wp / w, delta_f_b_n * wm / w)
     };
     for ((o, &l), &f) in out_n.iter_mut().zip(lambda_m.iter()).zip(fz_n.iter()) {
-        let f = libm::fmax(f, 0.0);
+        let f = f.max(0.0);
         *o = if l >= 0.0 {
             if wp > 0.0 {
                 fp * f / wp
@@ -312,7 +312,7 @@ impl MotorEnvelope {
     /// Non-finite ω gives the value at the maximum speed (the least the motor can do).
     pub fn wheel_torque_limit_nm(&self, wheel_speed_rad_s: f64) -> f64 {
         let wm = if wheel_speed_rad_s.is_finite() {
-            libm::fabs(wheel_speed_rad_s) * self.reducer_ratio
+            wheel_speed_rad_s.abs() * self.reducer_ratio
         } else {
             self.max_speed_rad_s
         };
@@ -404,10 +404,7 @@ impl SlipControlParams {
     /// Controller slip ratio κ = (ω r − v_x) / max(|ω r|, |v_x|, ε) \[–\] (SPEC §5).
     pub fn slip(&self, wheel_speed_rad_s: f64, radius_m: f64, v_x_mps: f64) -> f64 {
         let vw = wheel_speed_rad_s * radius_m;
-        let den = libm::fmax(
-            libm::fmax(libm::fabs(vw), libm::fabs(v_x_mps)),
-            self.min_speed_mps,
-        );
+        let den = vw.abs().max(v_x_mps.abs()).max(self.min_speed_mps);
         (vw - v_x_mps) / den
     }
 }

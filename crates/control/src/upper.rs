@@ -198,8 +198,8 @@ impl UpperLevel {
         for i in 0..REFERENCE_SAMPLES {
             let u = u0 + (u1 - u0) * i as f64 / (REFERENCE_SAMPLES - 1) as f64;
             let (g1, g2) = s.raw_gains(u);
-            m1 = m1.max(libm::fabs(g1));
-            m2 = m2.max(libm::fabs(g2));
+            m1 = m1.max(g1.abs());
+            m2 = m2.max(g2.abs());
         }
         if !(m1 > 0.0 && m2 > 0.0 && m1.is_finite() && m2.is_finite()) {
             return Err(ConfigError::FeedForward);
@@ -255,7 +255,7 @@ impl UpperLevel {
 
     fn model_speed(&self, u_mps: f64) -> f64 {
         if u_mps.is_finite() {
-            libm::fmax(u_mps, self.params.min_speed_mps)
+            u_mps.max(self.params.min_speed_mps)
         } else {
             self.params.min_speed_mps
         }
@@ -452,13 +452,26 @@ fn mul2(x: &Mat2, y: &Mat2) -> Mat2 {
     ]
 }
 
+/// (1/k!, 1/(k+1)!) for k = 1..=14, the coefficients of the series in [`zoh`]. Built at compile
+/// time by the same divisions in the same order as a run-time loop would use, so the values
+/// are bit-identical; it saves a chain of 28 divisions per step.
+const TAYLOR_COEFFICIENTS: [(f64, f64); 14] = {
+    let mut c = [(0.0, 0.0); 14];
+    let mut inv_fact = 1.0;
+    let mut k = 1;
+    while k < 15 {
+        inv_fact /= k as f64;
+        c[k - 1] = (inv_fact, inv_fact / (k + 1) as f64);
+        k += 1;
+    }
+    c
+};
+
 /// Zero-order-hold discretisation: Φ = e^{A T} and Ψ = ∫₀ᵀ e^{Aτ} dτ (so Γ = Ψ B), by a Taylor
 /// series on T / 2^s with ‖A T / 2^s‖ ≤ 1/2, then s doublings Φ ← Φ², Ψ ← Ψ + Φ Ψ.
 pub fn zoh(a: &Mat2, dt_s: f64) -> (Mat2, Mat2) {
     let id: Mat2 = [[1.0, 0.0], [0.0, 1.0]];
-    let norm =
-        (libm::fabs(a[0][0]) + libm::fabs(a[0][1]) + libm::fabs(a[1][0]) + libm::fabs(a[1][1]))
-            * dt_s;
+    let norm = (a[0][0].abs() + a[0][1].abs() + a[1][0].abs() + a[1][1].abs()) * dt_s;
     if !(norm.is_finite()) || !(dt_s > 0.0) {
         return (id, [[0.0; 2]; 2]);
     }
@@ -468,7 +481,8 @@ pub fn zoh(a: &Mat2, dt_s: f64) -> (Mat2, Mat2) {
         scaled *= 0.5;
         s += 1;
     }
-    let tau = dt_s / libm::pow(2.0, s as f64);
+    // 2^s exactly (s ≤ 60), without a pow call.
+    let tau = dt_s / (1u64 << s) as f64;
     let m = [
         [a[0][0] * tau, a[0][1] * tau],
         [a[1][0] * tau, a[1][1] * tau],
@@ -477,11 +491,8 @@ pub fn zoh(a: &Mat2, dt_s: f64) -> (Mat2, Mat2) {
     let mut term = id;
     let mut e = id;
     let mut f = id;
-    let mut inv_fact = 1.0;
-    for k in 1..15 {
+    for &(inv_fact, inv_fact1) in TAYLOR_COEFFICIENTS.iter() {
         term = mul2(&term, &m);
-        inv_fact /= k as f64;
-        let inv_fact1 = inv_fact / (k + 1) as f64;
         for i in 0..2 {
             for j in 0..2 {
                 e[i][j] += term[i][j] * inv_fact;
