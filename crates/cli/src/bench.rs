@@ -39,9 +39,10 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
         );
     }
     println!(
-        "(one core; fastest of {} repeats; tire-steps = plant steps × {} tires)",
+        "(one core; fastest of {} repeats; tire-steps = plant steps × {} tires, one plant step = {} ms)",
         args.repeat.max(1),
-        results.first().map_or(0, |m| m.tires)
+        results.first().map_or(0, |m| m.tires),
+        results.first().map_or(0.0, |m| m.step_seconds * 1e3)
     );
     Ok(())
 }

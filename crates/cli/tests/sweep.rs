@@ -186,6 +186,7 @@ fn bench_json_lists_the_standard_runs() {
             "wall_seconds",
             "real_time_factor",
             "ns_per_tire_step",
+            "step_seconds",
         ] {
             let x = o[key].as_f64().unwrap_or(f64::NAN);
             assert!(x.is_finite() && x > 0.0, "{key} of {o}");

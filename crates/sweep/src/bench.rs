@@ -59,6 +59,8 @@ pub struct Measurement {
     pub real_time_factor: f64,
     /// Wall time over (plant steps × tires) \[ns\].
     pub ns_per_tire_step: f64,
+    /// The plant's integration step \[s\].
+    pub step_seconds: f64,
     /// Plant steps of the run.
     pub steps: u64,
     /// Tires of the vehicle.
@@ -80,6 +82,8 @@ pub struct Record {
     pub real_time_factor: f64,
     /// Wall time over (plant steps × tires) \[ns\].
     pub ns_per_tire_step: f64,
+    /// The plant's integration step \[s\] (a tire-step covers this much simulated time).
+    pub step_seconds: f64,
 }
 
 impl Measurement {
@@ -91,6 +95,7 @@ impl Measurement {
             wall_seconds: self.wall_seconds,
             real_time_factor: self.real_time_factor,
             ns_per_tire_step: self.ns_per_tire_step,
+            step_seconds: self.step_seconds,
         }
     }
 }
@@ -119,6 +124,7 @@ pub fn measure(case: &Case, repeats: usize) -> Result<Measurement, String> {
         wall_seconds: best,
         real_time_factor: simulated / best,
         ns_per_tire_step: best * 1e9 / (steps as f64 * tires as f64),
+        step_seconds: dt,
         steps,
         tires,
         repeats: repeats.max(1),
