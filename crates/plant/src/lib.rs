@@ -73,8 +73,8 @@
 //! F_x ≈ F_x(κ'_n) + C_x (κ'_θ − κ'_n), κ'_θ = θ κ'_{n+1} + (1 − θ) κ'_n — a 2×2 linear solve
 //! per wheel. tan α' is implicit in its own decay the same way (F_y linearised with
 //! C_α/(1 + tan²α')). The spin equation takes the linearised force over the step; the body
-//! takes the model's force at the start of the step (default scheme) or the linearised one
-//! (first-order scheme). For a
+//! takes the model's force at the current slip state (every force of one evaluation belongs
+//! to one instant). For a
 //! saturating tire the initial slope over-estimates the tangent, which only adds numerical
 //! damping to the stiff loop; the force itself comes from the model each step, and the
 //! linearised force is capped at max(|F(κ'_n, α'_n)|, μ F_z) (spin and slip then follow the
@@ -110,31 +110,36 @@
 //! commands by first-order lags solved exactly over a step; the motor envelope is in
 //! [`motor`], the steering geometry (exact turn-centre form of SPEC §2) in [`steering`].
 //!
-//! **(P12) Integration.** Fixed step h, one force evaluation per step, two schemes
-//! ([`IntegrationScheme`]):
+//! **(P12) Integration.** Fixed step h, one force evaluation per step. The evaluation
+//! depends on the state only and is taken at the end of every step, so that
+//! [`Plant::outputs`] always describe [`Plant::time_s`]; the next step starts from it. A step
+//! then solves spin and slip implicitly for each wheel with the new inputs, and moves the
+//! body and the suspension explicitly. Two schemes ([`IntegrationScheme`]):
 //!
 //! - *Second order (default, h = 2 ms)*, an IMEX Crank–Nicolson / Adams–Bashforth 2
-//!   scheme. Every force
-//!   is evaluated at t_n, the steering geometry at the mean road-wheel angle over the step
-//!   (exact for the lag), the spin equation at the mean motor torque. V, ω, ṡ advance by
-//!   AB2, h (3/2 a_n − 1/2 a_{n−1}); p, the Euler angles and s by the trapezoid of old and
-//!   new velocities. ω_j, κ', tan α' are Crank–Nicolson (θ = 1/2) in their own stiff
-//!   terms, and the body-driven slip velocities V_x, V_sy that force them are extrapolated
-//!   to mid-step from this and the previous evaluation, with the previous one turned into
-//!   the current steering angle first, so that only the body's motion is extrapolated.
-//!   The first step after [`Plant::new`], [`Plant::settle`] or
-//!   [`Plant::set_forward_speed`] is an Euler step (no history yet).
-//! - *First order (h = 1 ms was its default)*: actuators first, then the evaluation, then
-//!   semi-implicit (symplectic) Euler — V, ω, ṡ from the accelerations at t_n, p, Euler
-//!   angles, s from the new velocities — with ω_j, κ', tan α' by backward Euler.
+//!   scheme. V, ω, ṡ advance by AB2, h (3/2 a_n − 1/2 a_{n−1}); p, the Euler angles and s
+//!   by the trapezoid of old and new velocities. ω_j, κ', tan α' are Crank–Nicolson
+//!   (θ = 1/2) in their own stiff terms; the body-driven slip velocities V_x, V_sy that
+//!   force them are extrapolated to mid-step from this and the previous evaluation (in the
+//!   tire frame, so that the steering's own motion is extrapolated too), and the spin
+//!   equation takes the exact mean of the motor lag over the step. A lag-free steering
+//!   actuator steps to the held command at the start of the step: the evaluation is then
+//!   repeated at the new angle (only when the command changed), and the previous slip
+//!   velocity is turned into the new angle before it is extrapolated. The first step after
+//!   [`Plant::new`], [`Plant::settle`] or [`Plant::set_forward_speed`] is an Euler step (no
+//!   history yet).
+//! - *First order (h = 1 ms was its default)*: semi-implicit (symplectic) Euler — V, ω, ṡ
+//!   from the accelerations at t_n, p, Euler angles, s from the new velocities — with ω_j,
+//!   κ', tan α' by backward Euler at the torque the motor reaches at the end of the step.
 //!
-//! Against a reference at 1/16 of the step, the default scheme at 2 ms is 25–30× more
-//! accurate on a lane change than the first-order one at 1 ms (test `convergence`); its
-//! error still shrinks about linearly with h, from the few small terms taken at t_n without
-//! extrapolation (rolling resistance, V_e in the relaxation decay, the Euler-angle rates at
-//! the current angles). Crank–Nicolson is A-stable but not L-stable: the stiff ω–κ' loop at
-//! standstill decays with alternating sign (≈ −0.67 per step at 2 ms) rather than
-//! monotonically. Deterministic (no threads, fixed summation order). Every step checks the state; a non-finite value stops the run with
+//! Against a reference at 1/16 of the step, the default scheme at 2 ms is about 70× more
+//! accurate on an open-loop lane change than the first-order one at 1 ms (test
+//! `convergence`); its error still shrinks about linearly with h, from the few small terms
+//! taken at t_n without extrapolation (rolling resistance, V_e in the relaxation decay, the
+//! Euler-angle rates at the current angles). Crank–Nicolson is A-stable but not L-stable:
+//! the stiff ω–κ' loop at standstill decays with alternating sign (≈ −0.67 per step at
+//! 2 ms) rather than monotonically. Deterministic (no threads, fixed summation order).
+//! Every step checks the state; a non-finite value stops the run with
 //! [`PlantError::NonFinite`] naming the time and the state. The step allocates nothing.
 //!
 //! **Static equilibrium.** [`Plant::new`] solves heave, roll, pitch and every travel so that

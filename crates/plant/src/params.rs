@@ -128,13 +128,11 @@ pub struct AeroParams {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum IntegrationScheme {
     /// First order: semi-implicit (symplectic) Euler for the body and the suspension,
-    /// backward Euler for wheel spin and tire relaxation; actuators advanced before the
-    /// evaluation.
+    /// backward Euler for wheel spin and tire relaxation.
     SemiImplicitEuler,
     /// Second order: Adams–Bashforth 2 for the accelerations, trapezoidal positions and
     /// angles, Crank–Nicolson for wheel spin and tire relaxation with the body-driven slip
-    /// velocities extrapolated to mid-step (an IMEX CN/AB2 scheme). Every force is
-    /// evaluated at the start of the step.
+    /// velocities extrapolated to mid-step (an IMEX CN/AB2 scheme).
     #[default]
     ImexAb2,
 }

@@ -191,8 +191,8 @@ pub struct WheelOutput {
 }
 
 /// Everything reported by one step. Forces, accelerations and the kinematics they were
-/// evaluated with refer to the same instant `time_s`, the start of the step just taken (the
-/// state then moved on to `time_s + step`).
+/// evaluated with refer to the same instant `time_s`: the plant's current time, the end of
+/// the step just taken (and the instant the next step starts from).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PlantOutputs {
     /// Instant of the evaluation \[s\].
@@ -294,17 +294,15 @@ struct Scratch {
     steer_angle: f64,
     travel_acc: f64,
     limits: (f64, f64),
-    /// Delivered torque at the end of the step and its mean over the step \[N·m\].
+    /// Delivered torque at the end of the step \[N·m\].
     torque_next: f64,
-    torque_mean: f64,
-    /// Slip velocities driving the implicit spin and slip: V_x and V_sy at t_n (Euler), or
-    /// with the body motion extrapolated to mid-step (AB2) \[m/s\].
-    vx_hat: f64,
-    vsy_hat: f64,
+    /// Low-speed slip denominator V_e \[m/s\] and rolling-resistance moment \[N·m\] of the
+    /// evaluation.
+    ve: f64,
+    m_rr: f64,
     /// Carried contact-point velocity (V_x, V_y) in the tire frame, and the cosine and sine
     /// of the wheel's steering angle, at this and the previous evaluation (the AB2
-    /// history; the previous velocity is turned into the current steering angle before it
-    /// is extrapolated, so that only the body's motion is extrapolated).
+    /// history).
     v_tire: (f64, f64),
     v_tire_prev: (f64, f64),
     steer_prev: (f64, f64),
@@ -345,18 +343,11 @@ pub struct Plant {
     nn_const: [f64; 6],
     failed: Option<PlantError>,
     scheme: IntegrationScheme,
-    /// Weights of the current and the previous evaluation in the explicit part of this
-    /// step: (1, 0) for Euler and for the first AB2 step, (3/2, −1/2) for AB2.
-    ab: (f64, f64),
     /// Whether the previous step's accelerations are the history of the current state.
     history_valid: bool,
     /// World-frame V̇ and body ω̇ of the previous step (the AB2 history).
     dv_prev: V3,
     acc_w_prev: V3,
-    /// δ_1 the evaluation uses: at the end of the step (Euler) or the step's mean (AB2).
-    steer_eval: f64,
-    /// Factor of the steering lag's mean over one step (see `lag_mean_factor`).
-    steer_mean: f64,
 }
 
 impl Plant {
@@ -507,12 +498,9 @@ impl Plant {
             nn_const,
             failed: None,
             scheme: params.integration.scheme,
-            ab: (1.0, 0.0),
             history_valid: false,
             dv_prev: V3::ZERO,
             acc_w_prev: V3::ZERO,
-            steer_eval: 0.0,
-            steer_mean: lag_mean_factor(h, params.steering.actuator_time_constant_s.unwrap_or(0.0)),
             road,
             wc,
             tires,
@@ -585,7 +573,6 @@ impl Plant {
             w.travel_rate_mps = 0.0;
         }
         self.reset_history();
-        self.refresh_limits();
         self.evaluate();
     }
 
@@ -628,7 +615,6 @@ impl Plant {
                 self.state.velocity_mps = [0.0; 3];
                 self.static_height = q[0];
                 self.reset_history();
-                self.refresh_limits();
                 self.evaluate();
                 return Ok(());
             }
@@ -659,25 +645,6 @@ impl Plant {
     /// held torques from the state.
     fn reset_history(&mut self) {
         self.history_valid = false;
-        self.ab = (1.0, 0.0);
-        self.steer_eval = self.state.steer_rad;
-        for (w, s) in self.state.wheels.iter().zip(self.scratch.iter_mut()) {
-            s.torque_next = w.torque_nm;
-            s.torque_mean = w.torque_nm;
-        }
-    }
-
-    /// Motor envelopes at the current spin rates (the step computes them with the actuator
-    /// update; this refreshes them for outputs produced outside a step).
-    fn refresh_limits(&mut self) {
-        for ((c, w), s) in self
-            .wc
-            .iter()
-            .zip(self.state.wheels.iter())
-            .zip(self.scratch.iter_mut())
-        {
-            s.limits = c.torque_limits(w.omega_radps);
-        }
     }
 
     fn apply_static(&mut self, q: &[f64]) {
@@ -713,47 +680,114 @@ impl Plant {
             });
         }
         let h = self.h;
+        let inv_h = self.inv_h;
         let second_order = self.scheme == IntegrationScheme::ImexAb2;
-        self.ab = if second_order && self.history_valid {
+        let (c0, c1) = if second_order && self.history_valid {
             (1.5, -0.5)
         } else {
             (1.0, 0.0)
         };
-        // Actuator lags are solved exactly over the step (P11). The first-order scheme
-        // evaluates at the delivered angle and torque at the end of the step, the
-        // second-order one at their means over the step.
-        let steer_cmd_gap = inputs.steer_rad - self.state.steer_rad;
-        let steer_next = self.state.steer_rad + steer_cmd_gap * self.steer_lag;
-        if second_order {
-            self.steer_eval = self.state.steer_rad + steer_cmd_gap * self.steer_mean;
-        } else {
-            self.state.steer_rad = steer_next;
-            self.steer_eval = steer_next;
+        // (P11) A lag-free steering actuator takes the held command at once. The last
+        // evaluation (at the end of the previous step) saw the previous angle: repeat it at
+        // the new one, only when the command changed.
+        let lag_free_steering = self.steer_lag >= 1.0;
+        if lag_free_steering && inputs.steer_rad.to_bits() != self.state.steer_rad.to_bits() {
+            self.state.steer_rad = inputs.steer_rad;
+            self.evaluate();
         }
-        for (((w, c), s), &cmd) in self
-            .state
-            .wheels
+        // Actuator lags are solved exactly over the step (P11).
+        let steer_next =
+            self.state.steer_rad + (inputs.steer_rad - self.state.steer_rad) * self.steer_lag;
+
+        // (P7)–(P8) spin and slip, implicit with weight θ (1 backward Euler, 1/2
+        // Crank–Nicolson; X_θ = θ X + (1 − θ) X_n), forced by the body-driven slip
+        // velocities at t_n (Euler) or extrapolated to mid-step (AB2), with the evaluation's
+        // tire force linearised by its own slopes.
+        let theta = if second_order { 0.5 } else { 1.0 };
+        for (((c, ws), sc), &cmd) in self
+            .wc
             .iter()
-            .zip(self.wc.iter())
+            .zip(self.state.wheels.iter())
             .zip(self.scratch.iter_mut())
             .zip(inputs.wheel_torque_nm.iter())
         {
-            let (lo, hi) = c.torque_limits(w.omega_radps);
-            s.limits = (lo, hi);
+            let (lo, hi) = sc.limits;
             let target = clamp_nan(cmd, lo, hi);
-            s.torque_next = clamp_nan(w.torque_nm + (target - w.torque_nm) * c.motor_lag, lo, hi);
-            s.torque_mean = clamp_nan(w.torque_nm + (target - w.torque_nm) * c.motor_mean, lo, hi);
-        }
-        if !second_order {
-            for (w, s) in self.state.wheels.iter_mut().zip(self.scratch.iter()) {
-                w.torque_nm = s.torque_next;
+            sc.torque_next =
+                clamp_nan(ws.torque_nm + (target - ws.torque_nm) * c.motor_lag, lo, hi);
+            // The spin equation takes the torque over the step: its mean (AB2) or its end
+            // value (Euler), see `motor_mean`.
+            let torque = clamp_nan(
+                ws.torque_nm + (target - ws.torque_nm) * c.motor_mean,
+                lo,
+                hi,
+            );
+            let (vx, vy) = sc.v_tire;
+            let (mut vxp, mut vyp) = sc.v_tire_prev;
+            if lag_free_steering {
+                // Every change of a lag-free steering angle is a step: turn the previous
+                // velocity into the current angle, Δ = δ_j − δ_j,prev, so that only the
+                // body's motion is extrapolated.
+                let (cd, sd) = (sc.steer_cos, sc.steer_sin);
+                let (cq, sq) = sc.steer_prev;
+                let (cos_d, sin_d) = (cd * cq + sd * sq, sd * cq - cd * sq);
+                (vxp, vyp) = (vxp * cos_d + vyp * sin_d, vyp * cos_d - vxp * sin_d);
             }
+            let vx_hat = c0 * vx + c1 * vxp;
+            let vsy_hat = c0 * vy + c1 * vyp + ws.omega_radps * sc.g_y;
+            let f = sc.tire.forces;
+            let cx = sc.tire.slip_stiffness;
+            let cy = sc.tire.cornering_stiffness;
+            let (ve, m_rr, r_g, g_y) = (sc.ve, sc.m_rr, sc.r_g, sc.g_y);
+            // (P7) lateral relaxation: σ_y (A − A_n)/h + V_e A_θ = −V_sy.
+            let ta = ws.tan_alpha;
+            let sy = c.sigma_y * inv_h;
+            let ta_next = ((sy - (1.0 - theta) * ve) * ta - vsy_hat) / (sy + theta * ve);
+            // The force over the step: the linearised tire force at A_θ.
+            let fy = f.fy_n + theta * cy / (1.0 + ta * ta) * (ta_next - ta);
+            // (P8) longitudinal relaxation and spin together (2×2 solve):
+            // σ_x (K − κ_n)/h + V_e K_θ = −(V_x − W_θ r),
+            // J (W − ω_n)/h = T + M_rr + g_y F_y − r (F_x,n + C_x (K_θ − κ_n)).
+            let sx = c.sigma_x * inv_h;
+            let jh = c.j_spin * inv_h;
+            let a11 = sx + theta * ve;
+            let a12 = -theta * r_g;
+            let b1 = (sx - (1.0 - theta) * ve) * ws.kappa - vx_hat
+                + (1.0 - theta) * r_g * ws.omega_radps;
+            let a21 = theta * cx * r_g;
+            let a22 = jh;
+            let b2 = jh * ws.omega_radps + torque + m_rr + g_y * fy
+                - r_g * (f.fx_n - theta * cx * ws.kappa);
+            let inv_det = 1.0 / (a11 * a22 - a12 * a21);
+            let mut k_next = (b1 * a22 - a12 * b2) * inv_det;
+            let mut w_next = (a11 * b2 - a21 * b1) * inv_det;
+            let fx = f.fx_n + theta * cx * (k_next - ws.kappa);
+            // The initial slope over-estimates the tangent of a saturated tire: never let
+            // the linearisation push the force beyond the larger of the model's current
+            // force and the friction limit. Where it would, the capped force is applied and
+            // spin and slip follow it explicitly (no stiffness left to destabilise them).
+            // Compared as squares; the roots are taken only when capping.
+            let mu_fz = sc.tin.mu * sc.tin.fz_n;
+            let cap2 = (f.fx_n * f.fx_n + f.fy_n * f.fy_n).max(mu_fz * mu_fz);
+            let mag2 = fx * fx + fy * fy;
+            if mag2 > cap2 {
+                let spin = SpinLoad {
+                    omega: ws.omega_radps,
+                    torque: torque + m_rr,
+                    g_y,
+                    r_g,
+                    jh,
+                };
+                (_, _, w_next, k_next) = capped(fx, fy, cap2 / mag2, spin, b1, a12, a11);
+            }
+            sc.kappa_next = k_next;
+            sc.omega_next = w_next;
+            sc.tan_alpha_next = ta_next;
         }
-        self.evaluate();
+
         // (P12) velocities from the accelerations (Euler: at t_n; AB2: extrapolated to
         // mid-step), positions from the mean of old and new velocities (Euler: the new
         // ones); spin and slip states take their implicit values.
-        let (c0, c1) = self.ab;
         // Weight of the new velocity in the position update: 1 (Euler) or 1/2 (trapezoid).
         let (pw_new, pw_old) = if second_order { (0.5, 0.5) } else { (1.0, 0.0) };
         let dv = self.rot.mul_v(self.acc_v);
@@ -820,6 +854,8 @@ impl Plant {
             self.failed = Some(e.clone());
             return Err(e);
         }
+        // Forces, accelerations and outputs at the new state: the start of the next step.
+        self.evaluate();
         Ok(&self.outputs)
     }
 
@@ -888,7 +924,6 @@ impl Plant {
     /// Evaluates forces and accelerations at the current state (P2)–(P10) and fills the
     /// outputs. Does not change the integrated state.
     fn evaluate(&mut self) {
-        let inv_h = self.inv_h;
         let g = self.params.gravity_mps2;
         let v_low = self.params.integration.low_speed_mps;
         let m_s = self.params.sprung_mass_kg;
@@ -908,8 +943,8 @@ impl Plant {
 
         // Steering geometry only changes with δ_1: recompute the wheel angles (and their
         // atan2, which costs more than the rest of the wheel) only then.
-        if self.steer_eval.to_bits() != self.steer_cache.to_bits() {
-            let t1 = self.steer_eval.tan();
+        if st.steer_rad.to_bits() != self.steer_cache.to_bits() {
+            let t1 = st.steer_rad.tan();
             for (c, s) in self.wc.iter().zip(self.scratch.iter_mut()) {
                 let (cd, sd) = if c.steered {
                     wheel_angle_cos_sin(t1, self.l_1k, self.track_1, c.l_ik, c.y_design)
@@ -926,7 +961,7 @@ impl Plant {
                     sd.atan2(cd)
                 };
             }
-            self.steer_cache = self.steer_eval;
+            self.steer_cache = st.steer_rad;
         }
 
         let col0 = V3::new(r.0[0][0], r.0[1][0], r.0[2][0]);
@@ -935,13 +970,6 @@ impl Plant {
         let uniform_mu = match self.road {
             Road::Uniform { mu } => Some(mu),
             _ => None,
-        };
-        // Weights of this and the previous evaluation in the body-driven slip velocities:
-        // (1, 0) at t_n, (3/2, −1/2) extrapolated to mid-step (AB2).
-        let (c0, c1) = if self.history_valid {
-            self.ab
-        } else {
-            (1.0, 0.0)
         };
         let straight = {
             let inv_nh = 1.0 / (col0.x * col0.x + col0.y * col0.y).sqrt();
@@ -1007,14 +1035,8 @@ impl Plant {
             let g_y = gy * xtx - gx * xty;
             let vsx = vx - ws.omega_radps * r_g;
             let vsy = vy + ws.omega_radps * g_y;
-            // The previous velocity in the current steering angle: turned by Δ = δ_j − δ_j,prev.
-            let (cd, sd) = (sc.steer_cos, sc.steer_sin);
-            let (cq, sq) = sc.steer_prev;
-            let (cos_d, sin_d) = (cd * cq + sd * sq, sd * cq - cd * sq);
-            let (vxp, vyp) = sc.v_tire_prev;
             sc.v_tire = (vx, vy);
-            sc.vx_hat = c0 * vx + c1 * (vxp * cos_d + vyp * sin_d);
-            sc.vsy_hat = c0 * vy + c1 * (vyp * cos_d - vxp * sin_d) + ws.omega_radps * g_y;
+            sc.limits = c.torque_limits(ws.omega_radps);
             let mu = match uniform_mu {
                 Some(m) => m,
                 None => self.road.mu(wpos.x, wpos.y),
@@ -1105,10 +1127,6 @@ impl Plant {
         let mut sum_sym = [0.0; 6];
         let mut sum_mj_w = V3::ZERO;
         let mut sum_h_yw = V3::ZERO;
-        let second_order = self.scheme == IntegrationScheme::ImexAb2;
-        // Implicit weight of the wheel's own spin and slip: 1 backward Euler, 1/2
-        // Crank–Nicolson; (c0, c1) extrapolate the body-driven slip velocities.
-        let theta = if second_order { 0.5 } else { 1.0 };
         for (((c, ws), sc), out) in self
             .wc
             .iter()
@@ -1117,10 +1135,7 @@ impl Plant {
             .zip(self.outputs.wheels.iter_mut())
         {
             let f = sc.tire.forces;
-            let cx = sc.tire.slip_stiffness;
-            let cy = sc.tire.cornering_stiffness;
             let fz = sc.tin.fz_n;
-            let mu = sc.tin.mu;
             let (vx, r_g, g_y) = (sc.vx, sc.r_g, sc.g_y);
             let (xtx, xty) = sc.xt;
             let yw = sc.yw;
@@ -1132,59 +1147,13 @@ impl Plant {
             let m_rr = -c.f_rr * fz * r_g * vroll
                 / (vroll * vroll + ROLLING_RESISTANCE_BLEND_MPS * ROLLING_RESISTANCE_BLEND_MPS)
                     .sqrt();
-            let (vx_hat, vsy_hat) = (sc.vx_hat, sc.vsy_hat);
-            // (P7) lateral relaxation, implicit with weight θ (X_θ = θ X + (1 − θ) X_n):
-            // σ_y (A − A_n)/h + V_e A_θ = −V_sy.
-            let ta = ws.tan_alpha;
-            let sy = c.sigma_y * inv_h;
-            let ta_next = ((sy - (1.0 - theta) * ve) * ta - vsy_hat) / (sy + theta * ve);
-            // The force over the step: the linearised tire force at A_θ.
-            let fy = f.fy_n + theta * cy / (1.0 + ta * ta) * (ta_next - ta);
-            // (P8) longitudinal relaxation and spin, implicit together (2×2 solve):
-            // σ_x (K − κ_n)/h + V_e K_θ = −(V_x − W_θ r),
-            // J (W − ω_n)/h = T̄ + M_rr + g_y F_y − r (F_x,n + C_x (K_θ − κ_n)).
-            let sx = c.sigma_x * inv_h;
-            let jh = c.j_spin * inv_h;
-            let a11 = sx + theta * ve;
-            let a12 = -theta * r_g;
-            let b1 = (sx - (1.0 - theta) * ve) * ws.kappa - vx_hat
-                + (1.0 - theta) * r_g * ws.omega_radps;
-            let a21 = theta * cx * r_g;
-            let a22 = jh;
-            let b2 = jh * ws.omega_radps + sc.torque_mean + m_rr + g_y * fy
-                - r_g * (f.fx_n - theta * cx * ws.kappa);
-            let inv_det = 1.0 / (a11 * a22 - a12 * a21);
-            let mut k_next = (b1 * a22 - a12 * b2) * inv_det;
-            let mut w_next = (a11 * b2 - a21 * b1) * inv_det;
-            let mut fx = f.fx_n + theta * cx * (k_next - ws.kappa);
-            let mut fy = fy;
-            // The initial slope over-estimates the tangent of a saturated tire: never let
-            // the linearisation push the force beyond the larger of the model's current
-            // force and the friction limit. Where it would, the capped force is applied and
-            // spin and slip follow it explicitly (no stiffness left to destabilise them).
-            // Compared as squares; the roots are taken only when capping.
-            let mu_fz = mu * fz;
-            let cap2 = (f.fx_n * f.fx_n + f.fy_n * f.fy_n).max(mu_fz * mu_fz);
-            let mag2 = fx * fx + fy * fy;
-            if mag2 > cap2 {
-                let spin = SpinLoad {
-                    omega: ws.omega_radps,
-                    torque: sc.torque_mean + m_rr,
-                    g_y,
-                    r_g,
-                    jh,
-                };
-                (fx, fy, w_next, k_next) = capped(fx, fy, cap2 / mag2, spin, b1, a12, a11);
-            }
-            let mut omega_dot = (w_next - ws.omega_radps) * inv_h;
-            if second_order {
-                // The body equations take every force at the start of the step: the tire
-                // model's force at the current slip state and the spin acceleration it
-                // gives with the delivered torque.
-                fx = f.fx_n;
-                fy = f.fy_n;
-                omega_dot = (ws.torque_nm + m_rr + g_y * fy - r_g * fx) * c.inv_j_spin;
-            }
+            sc.ve = ve;
+            sc.m_rr = m_rr;
+            // The body takes the tire model's force at the current slip state and the spin
+            // acceleration it gives with the delivered torque; spin and slip are advanced
+            // implicitly by the step ([`Plant::advance_wheels`]).
+            let (fx, fy) = (f.fx_n, f.fy_n);
+            let omega_dot = (ws.torque_nm + m_rr + g_y * fy - r_g * fx) * c.inv_j_spin;
             // Road force on the wheel, world frame: x̂_t F_x + ŷ_t F_y + ẑ F_z.
             let fw = V3::new(xtx * fx - xty * fy, xty * fx + xtx * fy, fz);
             let fb = r.tmul_v(fw);
@@ -1241,9 +1210,6 @@ impl Plant {
             // before the body accelerations.
             sc.travel_base =
                 ((ey * f_ext_b.y + ez * f_ext_b.z) - f_s) * c.inv_m_u - (ey * c_j.y + ez * c_j.z);
-            sc.kappa_next = k_next;
-            sc.omega_next = w_next;
-            sc.tan_alpha_next = ta_next;
 
             out.spring_force_n = f_spring;
             out.damper_force_n = f_damp;

@@ -53,12 +53,13 @@ fn wheel_record_is_consistent() {
     for _ in 0..((1.5 / plant.step_s()).round() as usize) {
         plant.step(&input).unwrap();
     }
+    let out = plant.step(&input).unwrap().clone();
+    assert_eq!(out.time_s, plant.time_s());
     let tan_alpha: Vec<f64> = plant.state().wheels.iter().map(|w| w.tan_alpha).collect();
     let kappa: Vec<f64> = plant.state().wheels.iter().map(|w| w.kappa).collect();
     let omega: Vec<f64> = plant.state().wheels.iter().map(|w| w.omega_radps).collect();
-    let out = plant.step(&input).unwrap();
     for (j, w) in out.wheels.iter().enumerate() {
-        // The record holds the state the step started from.
+        // The record holds the state the step ended at.
         // The plant's atan (a series for small slips) agrees with the library to a few ulp.
         let a = tan_alpha[j].atan();
         assert!(

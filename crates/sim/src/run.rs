@@ -71,6 +71,10 @@ pub struct RunOptions {
     /// Follow this speed trace (t \[s\], u \[m/s\]) instead of the scenario's speed procedure:
     /// the M-drive run of the paper's comparison follows the E-drive's speed (Fig. 11a).
     pub speed_trace: Option<Vec<(f64, f64)>>,
+    /// Plant integration step \[s\] instead of the default, e.g. to check that a result has
+    /// converged in the step. It must divide the driver's and the controller's sample
+    /// periods (10 ms by default).
+    pub plant_step_s: Option<f64>,
 }
 
 /// Why a run could not start (a run that starts and then fails is an [`Outcome`]).
@@ -82,6 +86,9 @@ pub enum RunError {
     /// The plant rejected its parameters.
     #[error("plant: {0}")]
     Plant(#[from] multiaxle_plant::PlantError),
+    /// The plant step does not divide the sample periods of driver and controller.
+    #[error("plant step: {0}")]
+    PlantStep(String),
     /// The driver could not be built for this vehicle and scenario.
     #[error("driver: {0}")]
     Driver(String),
@@ -331,7 +338,11 @@ pub fn run_with_params(
             Some(edrive),
         ),
     };
-    let mut plant = Plant::with_road(PlantParams::from_vehicle(vehicle), scenario.road.clone())?;
+    let mut plant_params = PlantParams::from_vehicle(vehicle);
+    if let Some(h) = options.plant_step_s {
+        plant_params.integration.step_s = h;
+    }
+    let mut plant = Plant::with_road(plant_params, scenario.road.clone())?;
     let dt = plant.step_s();
     let n_wheels = plant.outputs().wheels.len();
     let u0 = scenario.initial_speed_mps;
@@ -377,16 +388,29 @@ pub fn run_with_params(
         .sum();
     driver.speed.preset_force(drag + rolling);
     plant.set_forward_speed(u0);
-    // One coasting step fills the plant's outputs at the start speed.
+    // The plant's outputs describe its current state: the scenario starts at plant time t0.
     let mut inputs = PlantInputs {
         steer_rad: 0.0,
         wheel_torque_nm: vec![0.0; n_wheels],
     };
-    plant.step(&inputs)?;
     let t0 = plant.time_s();
 
     let controller_every = ((params.sample_time_s / dt).round() as usize).max(1);
     let driver_every = ((DRIVER_SAMPLE_S / dt).round() as usize).max(1);
+    for (what, period, every) in [
+        (
+            "controller sample time",
+            params.sample_time_s,
+            controller_every,
+        ),
+        ("driver sample time", DRIVER_SAMPLE_S, driver_every),
+    ] {
+        if (every as f64 * dt - period).abs() > 1e-9 * period {
+            return Err(RunError::PlantStep(format!(
+                "{dt} s does not divide the {what} {period} s"
+            )));
+        }
+    }
     // Held between driver samples (zero-order hold).
     let mut drv = multiaxle_scenario::DriverOutput {
         steering_wheel_rad: 0.0,
@@ -738,6 +762,7 @@ pub fn run_both(
     let trace = speed_trace(&e.timeseries);
     let options = RunOptions {
         speed_trace: Some(trace),
+        ..RunOptions::default()
     };
     let m = run_with_progress(
         scenario,

@@ -105,3 +105,84 @@ fn a_spin_ends_the_run_with_a_reason_not_a_crash() {
     assert!(!r.timeseries.rows.is_empty());
     assert!(r.timeseries.rows.iter().flatten().all(|v| v.is_finite()));
 }
+
+/// SPEC §6 check 6 for the closed loop: the E-drive double lane change of the default vehicle
+/// (driver, controller, plant) at the default plant step and at a quarter of it. Driver and
+/// controller keep their 100 Hz, so the step only changes the integration.
+#[test]
+fn closed_loop_lane_change_converges_in_the_plant_step() {
+    let v = Vehicle::builtin("paper-8x8").unwrap();
+    let s = scenario(include_str!("../../../scenarios/dlc-80kmh-mu04.toml"));
+    let h = multiaxle_plant::PlantParams::from_vehicle(&v)
+        .integration
+        .step_s;
+    let at = |step: f64| {
+        let options = RunOptions {
+            plant_step_s: Some(step),
+            ..RunOptions::default()
+        };
+        run(&s, &v, ControllerKind::Edrive, &options).unwrap()
+    };
+    let (a, b) = (at(h), at(0.25 * h));
+    assert_eq!(a.summary.outcome, Outcome::Completed);
+    // Trajectories y(x), compared at the same x (the fine run interpolated linearly between
+    // its 10 ms samples): a longitudinal shift (the held pedal latches at a slightly
+    // different speed) is a difference in speed, which is compared separately.
+    let col = |r: &multiaxle_sim::run::RunResult, name: &str| r.timeseries.column(name).unwrap();
+    let (xa, ya) = (col(&a, "x_m"), col(&a, "y_m"));
+    let (xb, yb) = (col(&b, "x_m"), col(&b, "y_m"));
+    assert_eq!(xa.len(), xb.len());
+    let y_fine = |x: f64| {
+        let k = xb.partition_point(|&v| v < x).clamp(1, xb.len() - 1);
+        let w = (x - xb[k - 1]) / (xb[k] - xb[k - 1]);
+        yb[k - 1] + w * (yb[k] - yb[k - 1])
+    };
+    let offset = ya.iter().fold(0.0_f64, |m, y| m.max(y.abs()));
+    let worst = xa
+        .iter()
+        .zip(&ya)
+        .filter(|(x, _)| **x > xb[0] && **x < xb[xb.len() - 1])
+        .map(|(x, y)| (y - y_fine(*x)).abs())
+        .fold(0.0, f64::max);
+    let dx = xa
+        .iter()
+        .zip(&xb)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max);
+    let du = col(&a, "u_mps")
+        .iter()
+        .zip(col(&b, "u_mps"))
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max);
+    let (ea, eb) = (&a.summary, &b.summary);
+    let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
+    println!(
+        "step {} ms vs {} ms: lateral offset {offset:.3} m, max |Δy(x)| {worst:.2e} m \
+         ({:.4} %), max |Δx(t)| {dx:.2e} m, max |Δu| {du:.2e} m/s; max yaw-rate error {:.5} vs \
+         {:.5} rad/s, max lateral error {:.4} vs {:.4} m",
+        h * 1e3,
+        0.25 * h * 1e3,
+        100.0 * worst / offset,
+        ea.max_yaw_rate_error_radps,
+        eb.max_yaw_rate_error_radps,
+        ea.max_lateral_error_m,
+        eb.max_lateral_error_m
+    );
+    assert!(offset > 2.0);
+    assert!(worst < 1e-3 * offset);
+    assert!(du < 1e-3 * 80.0 / 3.6);
+    assert!(rel(ea.max_yaw_rate_error_radps, eb.max_yaw_rate_error_radps) < 1e-3);
+    assert!(rel(ea.max_lateral_error_m, eb.max_lateral_error_m) < 1e-3);
+    assert!(rel(ea.max_abs_sideslip_rad, eb.max_abs_sideslip_rad) < 1e-3);
+}
+
+#[test]
+fn a_plant_step_that_does_not_divide_the_sample_times_is_refused() {
+    let v = Vehicle::builtin("paper-8x8").unwrap();
+    let options = RunOptions {
+        plant_step_s: Some(0.003),
+        ..RunOptions::default()
+    };
+    let e = run(&scenario(STEP), &v, ControllerKind::Edrive, &options).unwrap_err();
+    assert!(e.to_string().contains("does not divide"), "{e}");
+}

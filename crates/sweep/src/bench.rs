@@ -116,8 +116,7 @@ pub fn measure(case: &Case, repeats: usize) -> Result<Measurement, String> {
         best = best.min(t0.elapsed().as_secs_f64());
         simulated = r.summary.simulated_s;
     }
-    // The runner takes one coasting step before the scenario's first instant.
-    let steps = (simulated / dt).round() as u64 + 1;
+    let steps = (simulated / dt).round() as u64;
     Ok(Measurement {
         name: case.name.clone(),
         sim_seconds: simulated,

@@ -401,6 +401,7 @@ pub fn run_experiments(
                 let u = kmh / 3.6;
                 let options = RunOptions {
                     speed_trace: Some(vec![(0.0, u), (PLANT_POINT_DURATION_S + 10.0, u)]),
+                    ..RunOptions::default()
                 };
                 let r = run(&sc, vehicle, ControllerKind::Mdrive, &options)
                     .map_err(err(format!("steady point {kmh} km/h")))?;
