@@ -278,7 +278,6 @@ struct Scratch {
     yw: V3,
     zc: f64,
     vx: f64,
-    vsy: f64,
     r_g: f64,
     g_y: f64,
     tin: TireInput,
@@ -286,16 +285,11 @@ struct Scratch {
     stiffnesses: (f64, f64, f64),
     tire: TireEvaluation,
     travel_base: f64,
-    kappa_next: f64,
-    omega_next: f64,
-    tan_alpha_next: f64,
     steer_cos: f64,
     steer_sin: f64,
     steer_angle: f64,
     travel_acc: f64,
     limits: (f64, f64),
-    /// Delivered torque at the end of the step \[N·m\].
-    torque_next: f64,
     /// Low-speed slip denominator V_e \[m/s\] and rolling-resistance moment \[N·m\] of the
     /// evaluation.
     ve: f64,
@@ -331,6 +325,10 @@ pub struct Plant {
     cp_offset: V3,
     static_height: f64,
     steer_cache: f64,
+    /// Whether the wheel angles were recomputed since the step last took them as the
+    /// previous angles (`Scratch::steer_prev`); when not, turning the previous velocities
+    /// into the current angles is the identity and is skipped.
+    steer_moved: bool,
     acc_v: V3,
     acc_w: V3,
     /// Rotation world ← body of the last evaluation (reused by the update).
@@ -490,6 +488,7 @@ impl Plant {
             ),
             static_height: params.sprung_cg_height_m,
             steer_cache: f64::NAN,
+            steer_moved: true,
             acc_v: V3::ZERO,
             acc_w: V3::ZERO,
             rot: M3::IDENTITY,
@@ -699,21 +698,33 @@ impl Plant {
         let steer_next =
             self.state.steer_rad + (inputs.steer_rad - self.state.steer_rad) * self.steer_lag;
 
+        // Weight of the new velocity in the position update: 1 (Euler) or 1/2 (trapezoid).
+        let (pw_new, pw_old) = if second_order { (0.5, 0.5) } else { (1.0, 0.0) };
+        // Turning the previous contact velocities into the current wheel angles (below) is
+        // needed only if the angles moved since they were taken as the previous ones.
+        let rotate_prev = lag_free_steering && self.steer_moved;
+        self.steer_moved = false;
+
+        // Per wheel, in one pass over the wheel states:
         // (P7)–(P8) spin and slip, implicit with weight θ (1 backward Euler, 1/2
         // Crank–Nicolson; X_θ = θ X + (1 − θ) X_n), forced by the body-driven slip
         // velocities at t_n (Euler) or extrapolated to mid-step (AB2), with the evaluation's
-        // tire force linearised by its own slopes.
+        // tire force linearised by its own slopes; then (P12) the wheel's own states take
+        // their new values (travel as the body below).
         let theta = if second_order { 0.5 } else { 1.0 };
+        // The wheel states' part of the finiteness check, while they are at hand: x·0 is 0
+        // for finite x and NaN otherwise.
+        let mut wheel_acc = 0.0;
         for (((c, ws), sc), &cmd) in self
             .wc
             .iter()
-            .zip(self.state.wheels.iter())
+            .zip(self.state.wheels.iter_mut())
             .zip(self.scratch.iter_mut())
             .zip(inputs.wheel_torque_nm.iter())
         {
             let (lo, hi) = sc.limits;
             let target = clamp_nan(cmd, lo, hi);
-            sc.torque_next =
+            let torque_next =
                 clamp_nan(ws.torque_nm + (target - ws.torque_nm) * c.motor_lag, lo, hi);
             // The spin equation takes the torque over the step: its mean (AB2) or its end
             // value (Euler), see `motor_mean`.
@@ -724,7 +735,7 @@ impl Plant {
             );
             let (vx, vy) = sc.v_tire;
             let (mut vxp, mut vyp) = sc.v_tire_prev;
-            if lag_free_steering {
+            if rotate_prev {
                 // Every change of a lag-free steering angle is a step: turn the previous
                 // velocity into the current angle, Δ = δ_j − δ_j,prev, so that only the
                 // body's motion is extrapolated.
@@ -780,16 +791,31 @@ impl Plant {
                 };
                 (_, _, w_next, k_next) = capped(fx, fy, cap2 / mag2, spin, b1, a12, a11);
             }
-            sc.kappa_next = k_next;
-            sc.omega_next = w_next;
-            sc.tan_alpha_next = ta_next;
+
+            // (P12) the travel as the body's velocities and positions (below); spin and
+            // slip states take their implicit values.
+            let rate_old = ws.travel_rate_mps;
+            ws.travel_rate_mps += h * (c0 * sc.travel_acc + c1 * sc.travel_acc_prev);
+            ws.travel_m += h * (pw_new * ws.travel_rate_mps + pw_old * rate_old);
+            sc.travel_acc_prev = sc.travel_acc;
+            sc.v_tire_prev = sc.v_tire;
+            sc.steer_prev = (sc.steer_cos, sc.steer_sin);
+            ws.omega_radps = w_next;
+            ws.kappa = k_next;
+            ws.tan_alpha = ta_next;
+            ws.torque_nm = torque_next;
+            wheel_acc += (ws.travel_m
+                + ws.travel_rate_mps
+                + ws.omega_radps
+                + ws.kappa
+                + ws.tan_alpha
+                + ws.torque_nm)
+                * 0.0;
         }
 
         // (P12) velocities from the accelerations (Euler: at t_n; AB2: extrapolated to
         // mid-step), positions from the mean of old and new velocities (Euler: the new
-        // ones); spin and slip states take their implicit values.
-        // Weight of the new velocity in the position update: 1 (Euler) or 1/2 (trapezoid).
-        let (pw_new, pw_old) = if second_order { (0.5, 0.5) } else { (1.0, 0.0) };
+        // ones).
         let dv = self.rot.mul_v(self.acc_v);
         let dv_eff = dv * c0 + self.dv_prev * c1;
         let aw_eff = self.acc_w * c0 + self.acc_w_prev * c1;
@@ -823,28 +849,6 @@ impl Plant {
         st.roll_rad += h * (p + yaw_rate * stt);
         st.pitch_rad += h * (q * cf - rr * sf);
         st.yaw_rad += h * yaw_rate;
-        // The wheel states' part of the finiteness check, while they are at hand: x·0 is 0
-        // for finite x and NaN otherwise.
-        let mut wheel_acc = 0.0;
-        for (w, s) in st.wheels.iter_mut().zip(self.scratch.iter_mut()) {
-            let rate_old = w.travel_rate_mps;
-            w.travel_rate_mps += h * (c0 * s.travel_acc + c1 * s.travel_acc_prev);
-            w.travel_m += h * (pw_new * w.travel_rate_mps + pw_old * rate_old);
-            s.travel_acc_prev = s.travel_acc;
-            s.v_tire_prev = s.v_tire;
-            s.steer_prev = (s.steer_cos, s.steer_sin);
-            w.omega_radps = s.omega_next;
-            w.kappa = s.kappa_next;
-            w.tan_alpha = s.tan_alpha_next;
-            w.torque_nm = s.torque_next;
-            wheel_acc += (w.travel_m
-                + w.travel_rate_mps
-                + w.omega_radps
-                + w.kappa
-                + w.tan_alpha
-                + w.torque_nm)
-                * 0.0;
-        }
         st.time_s += h;
         if let Some(name) = self.first_non_finite(wheel_acc) {
             let e = PlantError::NonFinite {
@@ -962,6 +966,7 @@ impl Plant {
                 };
             }
             self.steer_cache = st.steer_rad;
+            self.steer_moved = true;
         }
 
         let col0 = V3::new(r.0[0][0], r.0[1][0], r.0[2][0]);
@@ -1046,7 +1051,6 @@ impl Plant {
             sc.yw = yw;
             sc.zc = zc;
             sc.vx = vx;
-            sc.vsy = vsy;
             sc.r_g = r_g;
             sc.g_y = g_y;
             let alpha = atan(ws.tan_alpha);
@@ -1207,9 +1211,8 @@ impl Plant {
             sum_sym[5] += m_rho.z * rho.z;
 
             // s̈ = (e·F_ext − F_s)/m_u − e·c_j − e·V̇_b + ω̇·n (n = e × ρ): the part known
-            // before the body accelerations.
-            sc.travel_base =
-                ((ey * f_ext_b.y + ez * f_ext_b.z) - f_s) * c.inv_m_u - (ey * c_j.y + ez * c_j.z);
+            // before the body accelerations, (e·F_ext − F_s)/m_u − e·c_j = −k_e/m_u.
+            sc.travel_base = -k_e * c.inv_m_u;
 
             out.spring_force_n = f_spring;
             out.damper_force_n = f_damp;
