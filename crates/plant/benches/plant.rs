@@ -60,11 +60,17 @@ fn step_8x8(bencher: divan::Bencher) {
     });
 }
 
-/// One plant step with the steering angle changing every step (worst case: the wheel
-/// angles and their atan2 are recomputed).
-#[divan::bench]
-fn step_8x8_moving_steer(bencher: divan::Bencher) {
-    let (mut plant, mut input) = ready(examples::paper_8x8());
+/// One plant step with the steering command changing every step (linear tires), with a
+/// lag-free steering actuator (worst case: every new command repeats the evaluation at the
+/// new angle, two evaluations per step) and with the default vehicle's 50 ms lag (the wheel
+/// angles are recomputed every step, one evaluation).
+#[divan::bench(args = ["lag-free", "lag-50ms"])]
+fn step_8x8_moving_steer(bencher: divan::Bencher, actuator: &str) {
+    let mut p = examples::paper_8x8();
+    if actuator == "lag-50ms" {
+        p.steering.actuator_time_constant_s = Some(0.05);
+    }
+    let (mut plant, mut input) = ready(p);
     let mut k = 0u64;
     bencher.bench_local(|| {
         k += 1;

@@ -132,11 +132,12 @@
 //!   from the accelerations at t_n, p, Euler angles, s from the new velocities — with ω_j,
 //!   κ', tan α' by backward Euler at the torque the motor reaches at the end of the step.
 //!
-//! Against a reference at 1/16 of the step, the default scheme at 2 ms is about 70× more
+//! Against a reference at 1/16 of the step, the default scheme at 2 ms is 30–80× more
 //! accurate on an open-loop lane change than the first-order one at 1 ms (test
-//! `convergence`); its error still shrinks about linearly with h, from the few small terms
-//! taken at t_n without extrapolation (rolling resistance, V_e in the relaxation decay, the
-//! Euler-angle rates at the current angles). Crank–Nicolson is A-stable but not L-stable:
+//! `convergence`). Its error still shrinks about linearly with h: a small first-order
+//! remainder, perhaps from the few small terms taken at t_n without extrapolation (rolling
+//! resistance, the Euler-angle rates at the current angles; extrapolating V_e in the
+//! relaxation decay did not remove it). Crank–Nicolson is A-stable but not L-stable:
 //! the stiff ω–κ' loop at standstill decays with alternating sign (≈ −0.67 per step at
 //! 2 ms) rather than monotonically. Deterministic (no threads, fixed summation order).
 //! Every step checks the state; a non-finite value stops the run with
