@@ -74,7 +74,13 @@
 //! per wheel. tan α' is implicit in its own decay the same way (F_y linearised with
 //! C_α/(1 + tan²α')). The spin equation takes the linearised force over the step; the body
 //! takes the model's force at the current slip state (every force of one evaluation belongs
-//! to one instant). For a
+//! to one instant). The slopes are the model's slopes at zero slip: they keep the stiff loop
+//! stable, but they over-estimate the tangent of a partly sliding tire, so a linearised
+//! change C (κ'_θ − κ'_n) alone is only first-order accurate. The default scheme therefore
+//! extrapolates the force's own change over the last step to mid-step and lets the slope act
+//! only on how much this step's slip change differs from that extrapolation:
+//! F̄ = F_n + ½ (F_n − F_{n−1} − C (κ'_n − κ'_{n−1})) + θ C (κ'_{n+1} − κ'_n), second order and,
+//! for a scalar model of the loop, stable for any tangent between 0 and C. For a
 //! saturating tire the initial slope over-estimates the tangent, which only adds numerical
 //! damping to the stiff loop; the force itself comes from the model each step, and the
 //! linearised force is capped at max(|F(κ'_n, α'_n)|, μ F_z) (spin and slip then follow the
@@ -132,14 +138,12 @@
 //!   from the accelerations at t_n, p, Euler angles, s from the new velocities — with ω_j,
 //!   κ', tan α' by backward Euler at the torque the motor reaches at the end of the step.
 //!
-//! Against a reference at 1/16 of the step, the default scheme at 2 ms is 30–80× more
-//! accurate on an open-loop lane change than the first-order one at 1 ms (test
-//! `convergence`). Its error still shrinks about linearly with h: a small first-order
-//! remainder, perhaps from the few small terms taken at t_n without extrapolation (rolling
-//! resistance, the Euler-angle rates at the current angles; extrapolating V_e in the
-//! relaxation decay did not remove it). Crank–Nicolson is A-stable but not L-stable:
-//! the stiff ω–κ' loop at standstill decays with alternating sign (≈ −0.67 per step at
-//! 2 ms) rather than monotonically. Deterministic (no threads, fixed summation order).
+//! Against a reference at 1/16 of the step, the default scheme at 2 ms is 60–120× more
+//! accurate on an open-loop lane change than the first-order one at 1 ms, and its error
+//! falls close to fourfold per halving of the step (test `convergence`; the closed-loop
+//! E-drive lane change of `multiaxle-sim`'s tests likewise). Crank–Nicolson is A-stable but
+//! not L-stable: the stiff ω–κ' loop at standstill decays with alternating sign (≈ −0.67 per
+//! step at 2 ms) rather than monotonically. Deterministic (no threads, fixed summation order).
 //! Every step checks the state; a non-finite value stops the run with
 //! [`PlantError::NonFinite`] naming the time and the state. The step allocates nothing.
 //!

@@ -279,6 +279,12 @@ struct Scratch {
     zc: f64,
     vx: f64,
     r_g: f64,
+    /// r, the model's (F_x, F_y), κ' and tan α' of the previous evaluation (the AB2
+    /// history).
+    r_g_prev: f64,
+    f_prev: (f64, f64),
+    kappa_prev: f64,
+    tan_alpha_prev: f64,
     g_y: f64,
     tin: TireInput,
     /// UA load laws (C_s, C_α, C_γ) at this F_z.
@@ -749,16 +755,32 @@ impl Plant {
             let f = sc.tire.forces;
             let cx = sc.tire.slip_stiffness;
             let cy = sc.tire.cornering_stiffness;
-            let (ve, m_rr, r_g, g_y) = (sc.ve, sc.m_rr, sc.r_g, sc.g_y);
+            // The rolling radius too is extrapolated to mid-step: in the slip velocity
+            // V_x − ω r it multiplies a large ω, so its change over a step (the body pitching
+            // and heaving) matters as much as that of V_x.
+            let r_g = c0 * sc.r_g + c1 * sc.r_g_prev;
+            let (ve, m_rr, g_y) = (sc.ve, sc.m_rr, sc.g_y);
             // (P7) lateral relaxation: σ_y (A − A_n)/h + V_e A_θ = −V_sy.
             let ta = ws.tan_alpha;
             let sy = c.sigma_y * inv_h;
             let ta_next = ((sy - (1.0 - theta) * ve) * ta - vsy_hat) / (sy + theta * ve);
-            // The force over the step: the linearised tire force at A_θ.
-            let fy = f.fy_n + theta * cy / (1.0 + ta * ta) * (ta_next - ta);
+            // The force over the step. The slopes are the model's slopes at zero slip, which
+            // keep the stiff loop stable but over-estimate a partly sliding tire's tangent, so
+            // the linearised change F_n + C (X_θ − X_n) alone is first order. With AB2 history
+            // the force's own change over the last step is extrapolated to mid-step instead,
+            // and the slope term only corrects how much this step's slip change differs from
+            // that extrapolation (second order; stable for any tangent between 0 and C):
+            // F̄ = F_n + w (F_n − F_{n−1} − C (X_n − X_{n−1})) + θ C (X_{n+1} − X_n),
+            // w = 1/2 with history, 0 otherwise.
+            let w = c0 - 1.0;
+            let (fx_prev, fy_prev) = sc.f_prev;
+            let cy_ta = cy / (1.0 + ta * ta);
+            let fy_known = f.fy_n + w * ((f.fy_n - fy_prev) - cy_ta * (ta - sc.tan_alpha_prev));
+            let fy = fy_known + theta * cy_ta * (ta_next - ta);
+            let fx_known = f.fx_n + w * ((f.fx_n - fx_prev) - cx * (ws.kappa - sc.kappa_prev));
             // (P8) longitudinal relaxation and spin together (2×2 solve):
             // σ_x (K − κ_n)/h + V_e K_θ = −(V_x − W_θ r),
-            // J (W − ω_n)/h = T + M_rr + g_y F_y − r (F_x,n + C_x (K_θ − κ_n)).
+            // J (W − ω_n)/h = T + M_rr + g_y F̄_y − r F̄_x.
             let sx = c.sigma_x * inv_h;
             let jh = c.j_spin * inv_h;
             let a11 = sx + theta * ve;
@@ -768,11 +790,11 @@ impl Plant {
             let a21 = theta * cx * r_g;
             let a22 = jh;
             let b2 = jh * ws.omega_radps + torque + m_rr + g_y * fy
-                - r_g * (f.fx_n - theta * cx * ws.kappa);
+                - r_g * (fx_known - theta * cx * ws.kappa);
             let inv_det = 1.0 / (a11 * a22 - a12 * a21);
             let mut k_next = (b1 * a22 - a12 * b2) * inv_det;
             let mut w_next = (a11 * b2 - a21 * b1) * inv_det;
-            let fx = f.fx_n + theta * cx * (k_next - ws.kappa);
+            let fx = fx_known + theta * cx * (k_next - ws.kappa);
             // The initial slope over-estimates the tangent of a saturated tire: never let
             // the linearisation push the force beyond the larger of the model's current
             // force and the friction limit. Where it would, the capped force is applied and
@@ -799,6 +821,10 @@ impl Plant {
             ws.travel_m += h * (pw_new * ws.travel_rate_mps + pw_old * rate_old);
             sc.travel_acc_prev = sc.travel_acc;
             sc.v_tire_prev = sc.v_tire;
+            sc.r_g_prev = sc.r_g;
+            sc.f_prev = (f.fx_n, f.fy_n);
+            sc.kappa_prev = ws.kappa;
+            sc.tan_alpha_prev = ws.tan_alpha;
             sc.steer_prev = (sc.steer_cos, sc.steer_sin);
             ws.omega_radps = w_next;
             ws.kappa = k_next;
@@ -1155,7 +1181,7 @@ impl Plant {
             sc.m_rr = m_rr;
             // The body takes the tire model's force at the current slip state and the spin
             // acceleration it gives with the delivered torque; spin and slip are advanced
-            // implicitly by the step ([`Plant::advance_wheels`]).
+            // implicitly by the step.
             let (fx, fy) = (f.fx_n, f.fy_n);
             let omega_dot = (ws.torque_nm + m_rr + g_y * fy - r_g * fx) * c.inv_j_spin;
             // Road force on the wheel, world frame: x̂_t F_x + ŷ_t F_y + ẑ F_z.
