@@ -123,17 +123,13 @@ impl WheelWear {
     /// over the step). Steps with a non-positive dt or any non-finite value are skipped, so
     /// one bad sample cannot poison the totals; returns whether the step was added.
     pub fn add(&mut self, dt_s: f64, s: &WearSample) -> bool {
-        let vals = [
-            s.fx_n,
-            s.fy_n,
-            s.vsx_mps,
-            s.vsy_mps,
-            s.fz_n,
-            s.kappa,
-            s.alpha_rad,
-            s.vx_mps,
-        ];
-        if !(dt_s > 0.0 && dt_s.is_finite() && vals.iter().all(|v| v.is_finite())) {
+        // x·0 is 0 for finite x and NaN otherwise: one comparison checks all eight values
+        // (no branch per value on the per-step path).
+        let zero = (s.fx_n * 0.0 + s.fy_n * 0.0)
+            + (s.vsx_mps * 0.0 + s.vsy_mps * 0.0)
+            + (s.fz_n * 0.0 + s.kappa * 0.0)
+            + (s.alpha_rad * 0.0 + s.vx_mps * 0.0);
+        if !(dt_s > 0.0 && dt_s.is_finite() && zero == 0.0) {
             return false;
         }
         let ds = s.vx_mps.abs() * dt_s;
@@ -379,6 +375,33 @@ mod tests {
             }
         ));
         assert!((w.distance_m - 200.0).abs() < 1e-9);
+        // So is an infinite value in any field.
+        for field in 0..8 {
+            for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                let mut b = s;
+                *[
+                    &mut b.fx_n,
+                    &mut b.fy_n,
+                    &mut b.vsx_mps,
+                    &mut b.vsy_mps,
+                    &mut b.fz_n,
+                    &mut b.kappa,
+                    &mut b.alpha_rad,
+                    &mut b.vx_mps,
+                ][field] = bad;
+                assert!(!w.add(0.01, &b), "field {field} = {bad}");
+            }
+        }
+        assert!((w.distance_m - 200.0).abs() < 1e-9);
+        // Huge but finite values are added, not mistaken for overflow.
+        assert!(w.add(
+            0.01,
+            &WearSample {
+                fx_n: 1e300,
+                fy_n: 1e300,
+                ..s
+            }
+        ));
     }
 
     #[test]
