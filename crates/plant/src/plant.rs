@@ -389,6 +389,8 @@ impl Plant {
                     - (ax.spring_preload_n + ax.unsprung_mass_kg * g)
                         / tp.vertical_stiffness_n_per_m;
                 let m = ax.motors[side];
+                let j_spin = ax.wheel_spin_inertia_kg_m2
+                    + m.reducer_ratio * m.reducer_ratio * m.rotor_inertia_kg_m2;
                 let p_perp = M3::perp_projector(e);
                 for (r, row) in p_perp.0.iter().enumerate() {
                     for (c, v) in row.iter().enumerate() {
@@ -422,8 +424,7 @@ impl Plant {
                     sigma_x: tp.relaxation_length_x_m,
                     sigma_y: tp.relaxation_length_y_m,
                     f_rr: tp.rolling_resistance,
-                    j_spin: ax.wheel_spin_inertia_kg_m2
-                        + m.reducer_ratio * m.reducer_ratio * m.rotor_inertia_kg_m2,
+                    j_spin,
                     h_coef: ax.wheel_spin_inertia_kg_m2 + m.reducer_ratio * m.rotor_inertia_kg_m2,
                     steered: ax.steered,
                     l_ik: ax.x_m - x_k,
@@ -437,9 +438,7 @@ impl Plant {
                         IntegrationScheme::SemiImplicitEuler => lag_factor(h, m.time_constant_s),
                         IntegrationScheme::ImexAb2 => lag_mean_factor(h, m.time_constant_s),
                     },
-                    inv_j_spin: 1.0
-                        / (ax.wheel_spin_inertia_kg_m2
-                            + m.reducer_ratio * m.reducer_ratio * m.rotor_inertia_kg_m2),
+                    inv_j_spin: 1.0 / j_spin,
                 });
             }
         }
@@ -811,7 +810,7 @@ impl Plant {
                     r_g,
                     jh,
                 };
-                (_, _, w_next, k_next) = capped(fx, fy, cap2 / mag2, spin, b1, a12, a11);
+                (w_next, k_next) = capped(fx, fy, cap2 / mag2, spin, b1, a12, a11);
             }
 
             // (P12) the travel as the body's velocities and positions (below); spin and
@@ -1415,23 +1414,16 @@ struct SpinLoad {
     jh: f64,
 }
 
-/// The capped tire force (P8): (F_x, F_y) scaled by √`ratio2` onto the cap, spin and slip
-/// explicit in it. Rarely taken, so kept out of line (no wasted divisions in the loop).
+/// Spin and slip (ω_{n+1}, κ'_{n+1}) under the capped tire force (P8): (F_x, F_y) scaled by
+/// √`ratio2` onto the cap, spin and slip explicit in it. Rarely taken, so kept out of line
+/// (no wasted divisions in the loop).
 #[cold]
 #[inline(never)]
-fn capped(
-    fx: f64,
-    fy: f64,
-    ratio2: f64,
-    s: SpinLoad,
-    b1: f64,
-    a12: f64,
-    a11: f64,
-) -> (f64, f64, f64, f64) {
+fn capped(fx: f64, fy: f64, ratio2: f64, s: SpinLoad, b1: f64, a12: f64, a11: f64) -> (f64, f64) {
     let k = ratio2.sqrt();
     let (fx, fy) = (fx * k, fy * k);
     let w = s.omega + (s.torque + s.g_y * fy - s.r_g * fx) / s.jh;
-    (fx, fy, w, (b1 - a12 * w) / a11)
+    (w, (b1 - a12 * w) / a11)
 }
 
 /// Exact discrete factor of a first-order lag over one step: 1 − exp(−h/τ) (1 for τ = 0).
