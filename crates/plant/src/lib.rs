@@ -130,8 +130,9 @@
 //!   tire frame, so that the steering's own motion is extrapolated too), and the spin
 //!   equation takes the exact mean of the motor lag over the step. A lag-free steering
 //!   actuator steps to the held command at the start of the step: the evaluation is then
-//!   repeated at the new angle (only when the command changed), and the previous slip
-//!   velocity is turned into the new angle before it is extrapolated. The first step after
+//!   repeated at the new angle (only when the command changed), and the multistep history
+//!   is shifted by the jump this makes in the accelerations and slip velocities, so that
+//!   only the smooth part of the motion is extrapolated. The first step after
 //!   [`Plant::new`], [`Plant::settle`] or [`Plant::set_forward_speed`] is an Euler step (no
 //!   history yet).
 //! - *First order (h = 1 ms was its default)*: semi-implicit (symplectic) Euler — V, ω, ṡ

@@ -300,12 +300,10 @@ struct Scratch {
     /// evaluation.
     ve: f64,
     m_rr: f64,
-    /// Carried contact-point velocity (V_x, V_y) in the tire frame, and the cosine and sine
-    /// of the wheel's steering angle, at this and the previous evaluation (the AB2
-    /// history).
+    /// Carried contact-point velocity (V_x, V_y) in the tire frame at this and the previous
+    /// evaluation (the AB2 history).
     v_tire: (f64, f64),
     v_tire_prev: (f64, f64),
-    steer_prev: (f64, f64),
     /// s̈ of the previous step (the AB2 history).
     travel_acc_prev: f64,
 }
@@ -331,10 +329,6 @@ pub struct Plant {
     cp_offset: V3,
     static_height: f64,
     steer_cache: f64,
-    /// Whether the wheel angles were recomputed since the step last took them as the
-    /// previous angles (`Scratch::steer_prev`); when not, turning the previous velocities
-    /// into the current angles is the identity and is skipped.
-    steer_moved: bool,
     acc_v: V3,
     acc_w: V3,
     /// Rotation world ← body of the last evaluation (reused by the update).
@@ -493,7 +487,6 @@ impl Plant {
             ),
             static_height: params.sprung_cg_height_m,
             steer_cache: f64::NAN,
-            steer_moved: true,
             acc_v: V3::ZERO,
             acc_w: V3::ZERO,
             rot: M3::IDENTITY,
@@ -686,29 +679,24 @@ impl Plant {
         let h = self.h;
         let inv_h = self.inv_h;
         let second_order = self.scheme == IntegrationScheme::ImexAb2;
+        // (P11) A lag-free steering actuator takes the held command at once. The last
+        // evaluation (at the end of the previous step) saw the previous angle: repeat it at
+        // the new one, only when the command changed.
+        if self.steer_lag >= 1.0 && inputs.steer_rad.to_bits() != self.state.steer_rad.to_bits() {
+            self.state.steer_rad = inputs.steer_rad;
+            self.reevaluate_after_jump();
+        }
         let (c0, c1) = if second_order && self.history_valid {
             (1.5, -0.5)
         } else {
             (1.0, 0.0)
         };
-        // (P11) A lag-free steering actuator takes the held command at once. The last
-        // evaluation (at the end of the previous step) saw the previous angle: repeat it at
-        // the new one, only when the command changed.
-        let lag_free_steering = self.steer_lag >= 1.0;
-        if lag_free_steering && inputs.steer_rad.to_bits() != self.state.steer_rad.to_bits() {
-            self.state.steer_rad = inputs.steer_rad;
-            self.evaluate();
-        }
         // Actuator lags are solved exactly over the step (P11).
         let steer_next =
             self.state.steer_rad + (inputs.steer_rad - self.state.steer_rad) * self.steer_lag;
 
         // Weight of the new velocity in the position update: 1 (Euler) or 1/2 (trapezoid).
         let (pw_new, pw_old) = if second_order { (0.5, 0.5) } else { (1.0, 0.0) };
-        // Turning the previous contact velocities into the current wheel angles (below) is
-        // needed only if the angles moved since they were taken as the previous ones.
-        let rotate_prev = lag_free_steering && self.steer_moved;
-        self.steer_moved = false;
 
         // Per wheel, in one pass over the wheel states:
         // (P7)–(P8) spin and slip, implicit with weight θ (1 backward Euler, 1/2
@@ -739,16 +727,7 @@ impl Plant {
                 hi,
             );
             let (vx, vy) = sc.v_tire;
-            let (mut vxp, mut vyp) = sc.v_tire_prev;
-            if rotate_prev {
-                // Every change of a lag-free steering angle is a step: turn the previous
-                // velocity into the current angle, Δ = δ_j − δ_j,prev, so that only the
-                // body's motion is extrapolated.
-                let (cd, sd) = (sc.steer_cos, sc.steer_sin);
-                let (cq, sq) = sc.steer_prev;
-                let (cos_d, sin_d) = (cd * cq + sd * sq, sd * cq - cd * sq);
-                (vxp, vyp) = (vxp * cos_d + vyp * sin_d, vyp * cos_d - vxp * sin_d);
-            }
+            let (vxp, vyp) = sc.v_tire_prev;
             let vx_hat = c0 * vx + c1 * vxp;
             let vsy_hat = c0 * vy + c1 * vyp + ws.omega_radps * sc.g_y;
             let f = sc.tire.forces;
@@ -824,7 +803,6 @@ impl Plant {
             sc.f_prev = (f.fx_n, f.fy_n);
             sc.kappa_prev = ws.kappa;
             sc.tan_alpha_prev = ws.tan_alpha;
-            sc.steer_prev = (sc.steer_cos, sc.steer_sin);
             ws.omega_radps = w_next;
             ws.kappa = k_next;
             ws.tan_alpha = ta_next;
@@ -886,6 +864,29 @@ impl Plant {
         // Forces, accelerations and outputs at the new state: the start of the next step.
         self.evaluate();
         Ok(&self.outputs)
+    }
+
+    /// Evaluates again after an input changed the state discontinuously at this instant
+    /// (a lag-free steering step). The tire forces turn with the wheels, so accelerations and
+    /// tire-frame slip velocities jump; extrapolating across the jump would cost an O(h)
+    /// error. The multistep history is shifted by the jump instead, so that only the smooth
+    /// part of the motion is extrapolated.
+    fn reevaluate_after_jump(&mut self) {
+        self.dv_prev = self.dv_prev - self.rot.mul_v(self.acc_v);
+        self.acc_w_prev = self.acc_w_prev - self.acc_w;
+        for s in self.scratch.iter_mut() {
+            s.travel_acc_prev -= s.travel_acc;
+            s.v_tire_prev.0 -= s.v_tire.0;
+            s.v_tire_prev.1 -= s.v_tire.1;
+        }
+        self.evaluate();
+        self.dv_prev += self.rot.mul_v(self.acc_v);
+        self.acc_w_prev += self.acc_w;
+        for s in self.scratch.iter_mut() {
+            s.travel_acc_prev += s.travel_acc;
+            s.v_tire_prev.0 += s.v_tire.0;
+            s.v_tire_prev.1 += s.v_tire.1;
+        }
     }
 
     /// The first non-finite state, by name. `wheel_acc` is the sum of (Σ wheel states)·0
@@ -991,7 +992,6 @@ impl Plant {
                 };
             }
             self.steer_cache = st.steer_rad;
-            self.steer_moved = true;
         }
 
         let col0 = V3::new(r.0[0][0], r.0[1][0], r.0[2][0]);
