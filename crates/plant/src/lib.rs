@@ -126,8 +126,9 @@
 //!   scheme. V, ω, ṡ advance by AB2, h (3/2 a_n − 1/2 a_{n−1}); p, the Euler angles and s
 //!   by the trapezoid of old and new velocities. ω_j, κ', tan α' are Crank–Nicolson
 //!   (θ = 1/2) in their own stiff terms; the body-driven slip velocities V_x, V_sy that
-//!   force them are extrapolated to mid-step from this and the previous evaluation (in the
-//!   tire frame, so that the steering's own motion is extrapolated too), and the spin
+//!   force them, the rolling radius in V_x − ω r and the low-speed denominator V_e are
+//!   extrapolated to mid-step from this and the previous evaluation (in the tire frame, so
+//!   that the steering's own motion is extrapolated too), and the spin
 //!   equation takes the exact mean of the motor lag over the step. A lag-free steering
 //!   actuator steps to the held command at the start of the step: the evaluation is then
 //!   repeated at the new angle (only when the command changed), and the multistep history
@@ -139,7 +140,7 @@
 //!   from the accelerations at t_n, p, Euler angles, s from the new velocities — with ω_j,
 //!   κ', tan α' by backward Euler at the torque the motor reaches at the end of the step.
 //!
-//! Against a reference at 1/16 of the step, the default scheme at 2 ms is 60–120× more
+//! Against a reference at 1/16 of the step, the default scheme at 2 ms is 70–120× more
 //! accurate on an open-loop lane change than the first-order one at 1 ms, and its error
 //! falls close to fourfold per halving of the step (test `convergence`; the closed-loop
 //! E-drive lane change of `multiaxle-sim`'s tests likewise). Crank–Nicolson is A-stable but

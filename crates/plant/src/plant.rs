@@ -277,7 +277,6 @@ struct Scratch {
     xt: (f64, f64),
     yw: V3,
     zc: f64,
-    vx: f64,
     r_g: f64,
     /// r, the model's (F_x, F_y), κ' and tan α' of the previous evaluation (the AB2
     /// history).
@@ -296,9 +295,7 @@ struct Scratch {
     steer_angle: f64,
     travel_acc: f64,
     limits: (f64, f64),
-    /// Low-speed slip denominator V_e \[m/s\] and rolling-resistance moment \[N·m\] of the
-    /// evaluation.
-    ve: f64,
+    /// Rolling-resistance moment of the evaluation \[N·m\].
     m_rr: f64,
     /// Carried contact-point velocity (V_x, V_y) in the tire frame at this and the previous
     /// evaluation (the AB2 history).
@@ -678,6 +675,7 @@ impl Plant {
         }
         let h = self.h;
         let inv_h = self.inv_h;
+        let v_low = self.params.integration.low_speed_mps;
         let second_order = self.scheme == IntegrationScheme::ImexAb2;
         // (P11) A lag-free steering actuator takes the held command at once. The last
         // evaluation (at the end of the previous step) saw the previous angle: repeat it at
@@ -737,7 +735,15 @@ impl Plant {
             // V_x − ω r it multiplies a large ω, so its change over a step (the body pitching
             // and heaving) matters as much as that of V_x.
             let r_g = c0 * sc.r_g + c1 * sc.r_g_prev;
-            let (ve, m_rr, g_y) = (sc.ve, sc.m_rr, sc.g_y);
+            let (m_rr, g_y) = (sc.m_rr, sc.g_y);
+            // (P6) the low-speed slip denominator at the same instant as the slip velocities:
+            // it multiplies the slip states, and the speed changes over a step when driving
+            // or braking.
+            let ve = if vx_hat.abs() > v_low {
+                vx_hat.abs()
+            } else {
+                v_low
+            };
             // (P7) lateral relaxation: σ_y (A − A_n)/h + V_e A_θ = −V_sy.
             let ta = ws.tan_alpha;
             let sy = c.sigma_y * inv_h;
@@ -955,7 +961,6 @@ impl Plant {
     /// outputs. Does not change the integrated state.
     fn evaluate(&mut self) {
         let g = self.params.gravity_mps2;
-        let v_low = self.params.integration.low_speed_mps;
         let m_s = self.params.sprung_mass_kg;
         let st = &self.state;
         // Every sine and cosine of the body angles, once per evaluation.
@@ -1075,7 +1080,6 @@ impl Plant {
             sc.xt = (xtx, xty);
             sc.yw = yw;
             sc.zc = zc;
-            sc.vx = vx;
             sc.r_g = r_g;
             sc.g_y = g_y;
             let alpha = atan(ws.tan_alpha);
@@ -1165,18 +1169,15 @@ impl Plant {
         {
             let f = sc.tire.forces;
             let fz = sc.tin.fz_n;
-            let (vx, r_g, g_y) = (sc.vx, sc.r_g, sc.g_y);
+            let (r_g, g_y) = (sc.r_g, sc.g_y);
             let (xtx, xty) = sc.xt;
             let yw = sc.yw;
             let zc = sc.zc;
             let rho = sc.rho;
-            // (P6) low-speed denominator.
-            let ve = if vx.abs() > v_low { vx.abs() } else { v_low };
             let vroll = ws.omega_radps * r_g;
             let m_rr = -c.f_rr * fz * r_g * vroll
                 / (vroll * vroll + ROLLING_RESISTANCE_BLEND_MPS * ROLLING_RESISTANCE_BLEND_MPS)
                     .sqrt();
-            sc.ve = ve;
             sc.m_rr = m_rr;
             // The body takes the tire model's force at the current slip state and the spin
             // acceleration it gives with the delivered torque; spin and slip are advanced
