@@ -30,8 +30,20 @@ pub fn simulate(
     vehicle: &str,
     controller: &str,
     out: Option<&Path>,
+    plant_step_s: Option<f64>,
 ) -> Result<(), String> {
     use multiaxle_sim::run::{run_both, run_with_progress, ControllerKind, RunOptions};
+    if let Some(h) = plant_step_s {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!(
+                "--plant-step: must be a positive number of seconds, got {h}"
+            ));
+        }
+    }
+    let options = RunOptions {
+        plant_step_s,
+        ..RunOptions::default()
+    };
     let sc = multiaxle_scenario::Scenario::from_file(scenario).map_err(|e| e.to_string())?;
     let v = Vehicle::from_name_or_path(vehicle).map_err(|e| e.to_string())?;
     let dir = out
@@ -43,7 +55,7 @@ pub fn simulate(
     let mut failures = Vec::new();
     let json = match controller {
         "both" => {
-            let (e, m, c) = run_both(&sc, &v, &mut tick).map_err(|e| e.to_string())?;
+            let (e, m, c) = run_both(&sc, &v, &options, &mut tick).map_err(|e| e.to_string())?;
             bar.finish_and_clear();
             written.extend(
                 multiaxle_report::run_outputs::write_run_files(&dir, &e, "edrive")
@@ -93,8 +105,8 @@ pub fn simulate(
             } else {
                 ControllerKind::Edrive
             };
-            let r = run_with_progress(&sc, &v, kind, &RunOptions::default(), &mut tick)
-                .map_err(|e| e.to_string())?;
+            let r =
+                run_with_progress(&sc, &v, kind, &options, &mut tick).map_err(|e| e.to_string())?;
             bar.finish_and_clear();
             written.extend(
                 multiaxle_report::run_outputs::write_run_files(&dir, &r, "")

@@ -52,6 +52,10 @@ enum Command {
         /// Output folder; default `out/<scenario name>`.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Plant integration step [s] instead of the default 0.002, e.g. to check that a
+        /// result has converged; it must divide the 10 ms driver and controller periods.
+        #[arg(long)]
+        plant_step: Option<f64>,
     },
     /// Tire models: characteristic curves.
     Tire {
@@ -114,7 +118,8 @@ fn main() -> ExitCode {
             vehicle,
             controller,
             out,
-        } => commands::simulate(&scenario, &vehicle, &controller, out.as_deref()),
+            plant_step,
+        } => commands::simulate(&scenario, &vehicle, &controller, out.as_deref(), plant_step),
         Command::Tire {
             command: TireCommand::Curves { tire, fz, mu, out },
         } => commands::tire_curves(&tire, &fz, mu, &out),

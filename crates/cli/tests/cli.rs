@@ -215,5 +215,17 @@ fn simulate_both_writes_every_output() {
         stderr.contains("short.toml") && stderr.contains("duration_s"),
         "{stderr}"
     );
+    // A plant step that does not divide the 10 ms sample periods, or is not positive, is
+    // refused before anything runs.
+    for bad in ["--plant-step=0.003", "--plant-step=-1", "--plant-step=0"] {
+        let step_steer = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../scenarios/step-steer-40kmh-mu08.toml"
+        );
+        let o = multiaxle(&["simulate", step_steer, bad]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{bad}: {stderr}");
+        assert!(stderr.contains("plant"), "{bad}: {stderr}");
+    }
     std::fs::remove_dir_all(&out).unwrap();
 }

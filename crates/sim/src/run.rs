@@ -746,23 +746,25 @@ impl Comparison {
 }
 
 /// The paper's comparison: the E-drive run, then the M-drive run following the E-drive's
-/// speed trace (Fig. 11a).
+/// speed trace (Fig. 11a). `options` apply to both runs (its speed trace, if any, to the
+/// E-drive run).
 pub fn run_both(
     scenario: &Scenario,
     vehicle: &Vehicle,
+    options: &RunOptions,
     progress: &mut dyn FnMut(f64),
 ) -> Result<(RunResult, RunResult, Comparison), RunError> {
     let e = run_with_progress(
         scenario,
         vehicle,
         ControllerKind::Edrive,
-        &RunOptions::default(),
+        options,
         &mut |f| progress(0.5 * f),
     )?;
     let trace = speed_trace(&e.timeseries);
     let options = RunOptions {
         speed_trace: Some(trace),
-        ..RunOptions::default()
+        ..options.clone()
     };
     let m = run_with_progress(
         scenario,

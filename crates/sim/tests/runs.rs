@@ -65,7 +65,7 @@ fn step_steer_turns_left_and_reports_iso7401_metrics() {
 fn mdrive_follows_the_edrive_speed() {
     let v = Vehicle::builtin("paper-8x8").unwrap();
     let text = STEP.replace("angle_deg = 4.0", "angle_deg = 10.0");
-    let (e, m, _) = run_both(&scenario(&text), &v, &mut |_| {}).unwrap();
+    let (e, m, _) = run_both(&scenario(&text), &v, &RunOptions::default(), &mut |_| {}).unwrap();
     let ue = e.timeseries.column("u_mps").unwrap();
     let um = m.timeseries.column("u_mps").unwrap();
     let worst = ue

@@ -413,7 +413,7 @@ pub fn run_experiments(
                 } else {
                     scenario(DLC.0, &with_preview(DLC.1, preview))?
                 };
-                let (e, m, c) = run_both(&sc, vehicle, &mut |_| {})
+                let (e, m, c) = run_both(&sc, vehicle, &RunOptions::default(), &mut |_| {})
                     .map_err(err(format!("DLC preview {preview} s")))?;
                 Ok(JobOut::Dlc(Box::new(DlcRun {
                     preview_time_s: preview,
