@@ -2,7 +2,8 @@
 //! (SPEC §7–§8). The loop, at the plant's fixed step:
 //!
 //! 1. every [`DRIVER_SAMPLE_S`] the driver reads the vehicle's pose and speed and gives δ₁ and
-//!    the drive-force demand, held until its next sample;
+//!    the drive-force demand, held until its next sample (driver and controller read the
+//!    plant's outputs, which describe the current instant, not the start of the last step);
 //! 2. at the controller's own sample time, the controller (E-drive or M-drive) turns the
 //!    measurements into wheel torques, held between samples (zero-order hold, as an ECU);
 //! 3. the plant steps; the tire-wear integrals are fed from its per-wheel outputs;
