@@ -522,6 +522,9 @@ impl Plant {
     /// Replaces the road (friction map).
     pub fn set_road(&mut self, road: Road) {
         self.road = road;
+        // The outputs and the next step start from an evaluation on the new road; its
+        // forces may jump (another μ under a wheel).
+        self.reevaluate_after_jump();
     }
     /// The current integrated state (at `time_s()`).
     pub fn state(&self) -> &PlantState {
@@ -548,6 +551,9 @@ impl Plant {
     pub fn set_motor_failed(&mut self, wheel: usize, failed: bool) {
         if let Some(w) = self.wc.get_mut(wheel) {
             w.motor.failed = failed;
+            // The motor envelope of the outputs and of the next step come from the
+            // evaluation: refresh it.
+            self.evaluate();
         }
     }
 

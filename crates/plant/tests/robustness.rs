@@ -139,3 +139,28 @@ fn failed_motor_gives_no_torque() {
     }
     assert!(plant.outputs().body.r_radps > 0.0);
 }
+
+/// A motor that fails while driving delivers no torque from the next step on, and a new road
+/// is seen at once: both take effect in the outputs immediately, since the outputs and the
+/// next step come from the same evaluation.
+#[test]
+fn motor_failure_and_road_changes_act_from_the_next_step() {
+    let mut plant = Plant::new(multiaxle_plant::examples::car_2axle()).unwrap();
+    plant.set_forward_speed(15.0);
+    let mut input = PlantInputs::zeros(4);
+    input.wheel_torque_nm.iter_mut().for_each(|t| *t = 300.0);
+    for _ in 0..((0.2 / plant.step_s()).round() as usize) {
+        plant.step(&input).unwrap();
+    }
+    assert!(plant.outputs().wheels[2].torque_nm > 290.0);
+    plant.set_motor_failed(2, true);
+    assert_eq!(plant.outputs().wheels[2].torque_limits_nm, (0.0, 0.0));
+    let o = plant.step(&input).unwrap();
+    assert_eq!(o.wheels[2].torque_nm, 0.0);
+    assert!(o.wheels[3].torque_nm > 290.0);
+
+    plant.set_road(multiaxle_plant::Road::Uniform { mu: 0.3 });
+    assert!(plant.outputs().wheels.iter().all(|w| w.mu == 0.3));
+    plant.step(&input).unwrap();
+    assert!(plant.outputs().wheels.iter().all(|w| w.mu == 0.3));
+}
