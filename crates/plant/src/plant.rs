@@ -295,8 +295,11 @@ struct Scratch {
     steer_angle: f64,
     travel_acc: f64,
     limits: (f64, f64),
-    /// Rolling-resistance moment of the evaluation \[N·m\].
+    /// Rolling-resistance moment of the evaluation and of the previous one \[N·m\], and the
+    /// previous spin rate \[rad/s\] (the AB2 history).
     m_rr: f64,
+    m_rr_prev: f64,
+    omega_prev: f64,
     /// Carried contact-point velocity (V_x, V_y) in the tire frame at this and the previous
     /// evaluation (the AB2 history).
     v_tire: (f64, f64),
@@ -424,10 +427,14 @@ impl Plant {
                     inv_efficiency: 1.0 / m.reducer_efficiency,
                     k_motoring: m.reducer_efficiency * m.reducer_ratio,
                     k_regen: m.reducer_ratio / m.reducer_efficiency,
-                    motor_lag: lag_factor(h, m.time_constant_s),
+                    motor_lag: lag_factor(h, lag_resolved(h, m.time_constant_s)),
                     motor_mean: match params.integration.scheme {
-                        IntegrationScheme::SemiImplicitEuler => lag_factor(h, m.time_constant_s),
-                        IntegrationScheme::ImexAb2 => lag_mean_factor(h, m.time_constant_s),
+                        IntegrationScheme::SemiImplicitEuler => {
+                            lag_factor(h, lag_resolved(h, m.time_constant_s))
+                        }
+                        IntegrationScheme::ImexAb2 => {
+                            lag_mean_factor(h, lag_resolved(h, m.time_constant_s))
+                        }
                     },
                     inv_j_spin: 1.0 / j_spin,
                 });
@@ -467,7 +474,10 @@ impl Plant {
         let mut plant = Plant {
             h,
             inv_h: 1.0 / h,
-            steer_lag: lag_factor(h, params.steering.actuator_time_constant_s.unwrap_or(0.0)),
+            steer_lag: lag_factor(
+                h,
+                lag_resolved(h, params.steering.actuator_time_constant_s.unwrap_or(0.0)),
+            ),
             a_const,
             inertia: V3::new(
                 params.sprung_roll_inertia_kg_m2,
@@ -551,8 +561,8 @@ impl Plant {
     pub fn set_motor_failed(&mut self, wheel: usize, failed: bool) {
         if let Some(w) = self.wc.get_mut(wheel) {
             w.motor.failed = failed;
-            // The motor envelope of the outputs and of the next step come from the
-            // evaluation: refresh it.
+            // The motor envelope of the outputs and of the next step: refresh it.
+            self.refresh_limits();
             self.evaluate();
         }
     }
@@ -641,10 +651,24 @@ impl Plant {
         ))
     }
 
-    /// Forgets the multistep history (the next step starts the scheme afresh) and takes the
-    /// held torques from the state.
+    /// Motor envelopes at the current spin rates (a step keeps them up to date; this is for
+    /// the state changes made outside a step).
+    fn refresh_limits(&mut self) {
+        for ((c, w), s) in self
+            .wc
+            .iter()
+            .zip(self.state.wheels.iter())
+            .zip(self.scratch.iter_mut())
+        {
+            s.limits = c.torque_limits(w.omega_radps);
+        }
+    }
+
+    /// Forgets the multistep history (the next step starts the scheme afresh) after the state
+    /// was changed outside a step, and refreshes the motor envelopes.
     fn reset_history(&mut self) {
         self.history_valid = false;
+        self.refresh_limits();
     }
 
     fn apply_static(&mut self, q: &[f64]) {
@@ -683,11 +707,30 @@ impl Plant {
         let inv_h = self.inv_h;
         let v_low = self.params.integration.low_speed_mps;
         let second_order = self.scheme == IntegrationScheme::ImexAb2;
-        // (P11) A lag-free steering actuator takes the held command at once. The last
-        // evaluation (at the end of the previous step) saw the previous angle: repeat it at
-        // the new one, only when the command changed.
-        if self.steer_lag >= 1.0 && inputs.steer_rad.to_bits() != self.state.steer_rad.to_bits() {
+        // (P11) A lag-free actuator takes the held command at once. The last evaluation (at
+        // the end of the previous step) saw the previous angle or torque: repeat it at the new
+        // one, only when a command changed (`!=`, so that −0 and +0 are one command and a NaN
+        // is always taken, to fail the step).
+        let mut jump = false;
+        if self.steer_lag >= 1.0 && inputs.steer_rad != self.state.steer_rad {
             self.state.steer_rad = inputs.steer_rad;
+            jump = true;
+        }
+        for ((c, ws), (sc, &cmd)) in self
+            .wc
+            .iter()
+            .zip(self.state.wheels.iter_mut())
+            .zip(self.scratch.iter().zip(inputs.wheel_torque_nm.iter()))
+        {
+            if c.motor_lag >= 1.0 {
+                let t = clamp_nan(cmd, sc.limits.0, sc.limits.1);
+                if t != ws.torque_nm {
+                    ws.torque_nm = t;
+                    jump = true;
+                }
+            }
+        }
+        if jump {
             self.reevaluate_after_jump();
         }
         let (c0, c1) = if second_order && self.history_valid {
@@ -719,12 +762,17 @@ impl Plant {
             .zip(self.scratch.iter_mut())
             .zip(inputs.wheel_torque_nm.iter())
         {
-            let (lo, hi) = sc.limits;
-            let target = clamp_nan(cmd, lo, hi);
-            let torque_next =
-                clamp_nan(ws.torque_nm + (target - ws.torque_nm) * c.motor_lag, lo, hi);
             // The spin equation takes the torque over the step: its mean (AB2) or its end
-            // value (Euler), see `motor_mean`.
+            // value (Euler), see `motor_mean`, within the motor envelope at the spin rate of
+            // the same instant (on a power limit the envelope moves with ω).
+            let w = c0 - 1.0;
+            let omega_mid = ws.omega_radps + w * (ws.omega_radps - sc.omega_prev);
+            let (lo, hi) = if w == 0.0 && !second_order {
+                sc.limits
+            } else {
+                c.torque_limits(omega_mid)
+            };
+            let target = clamp_nan(cmd, lo, hi);
             let torque = clamp_nan(
                 ws.torque_nm + (target - ws.torque_nm) * c.motor_mean,
                 lo,
@@ -741,7 +789,9 @@ impl Plant {
             // V_x − ω r it multiplies a large ω, so its change over a step (the body pitching
             // and heaving) matters as much as that of V_x.
             let r_g = c0 * sc.r_g + c1 * sc.r_g_prev;
-            let (m_rr, g_y) = (sc.m_rr, sc.g_y);
+            // Rolling resistance at mid-step too (it follows the load).
+            let m_rr = c0 * sc.m_rr + c1 * sc.m_rr_prev;
+            let g_y = sc.g_y;
             // (P6) the low-speed slip denominator at the same instant as the slip velocities:
             // it multiplies the slip states, and the speed changes over a step when driving
             // or braking.
@@ -762,7 +812,6 @@ impl Plant {
             // that extrapolation (second order; stable for any tangent between 0 and C):
             // F̄ = F_n + w (F_n − F_{n−1} − C (X_n − X_{n−1})) + θ C (X_{n+1} − X_n),
             // w = 1/2 with history, 0 otherwise.
-            let w = c0 - 1.0;
             let (fx_prev, fy_prev) = sc.f_prev;
             let cy_ta = cy / (1.0 + ta * ta);
             let fy_known = f.fy_n + w * ((f.fy_n - fy_prev) - cy_ta * (ta - sc.tan_alpha_prev));
@@ -804,6 +853,17 @@ impl Plant {
                 (w_next, k_next) = capped(fx, fy, cap2 / mag2, spin, b1, a12, a11);
             }
 
+            // The delivered torque at the end of the step: the lag towards the same mid-step
+            // target, within the envelope at the end of the step (kept for the outputs and
+            // the next step).
+            let (lo_end, hi_end) = c.torque_limits(w_next);
+            sc.limits = (lo_end, hi_end);
+            let torque_next = clamp_nan(
+                ws.torque_nm + (target - ws.torque_nm) * c.motor_lag,
+                lo_end,
+                hi_end,
+            );
+
             // (P12) the travel as the body's velocities and positions (below); spin and
             // slip states take their implicit values.
             let rate_old = ws.travel_rate_mps;
@@ -812,6 +872,8 @@ impl Plant {
             sc.travel_acc_prev = sc.travel_acc;
             sc.v_tire_prev = sc.v_tire;
             sc.r_g_prev = sc.r_g;
+            sc.m_rr_prev = sc.m_rr;
+            sc.omega_prev = ws.omega_radps;
             sc.f_prev = (f.fx_n, f.fy_n);
             sc.kappa_prev = ws.kappa;
             sc.tan_alpha_prev = ws.tan_alpha;
@@ -852,7 +914,10 @@ impl Plant {
         }
         let w_new = st.angular_velocity_radps;
         let [p, q, rr] = [0, 1, 2].map(|k| pw_new * w_new[k] + pw_old * w_old[k]);
-        // The angles have not moved since the evaluation: reuse its sines and cosines.
+        // Euler-angle rates (ZYX): the angles have not moved since the evaluation, so its
+        // sines and cosines serve. The second-order scheme takes the rates at the predicted
+        // mid-step roll and pitch, turning the sines and cosines by the small half-step
+        // increments (series exact to rounding for increments below 1e-2 rad).
         let EulerTrig {
             sf,
             cf,
@@ -860,6 +925,22 @@ impl Plant {
             ct,
             ..
         } = self.trig;
+        let (sf, cf, stt, ct) = if second_order {
+            let [p0, q0, r0] = w_old;
+            let yaw0 = (q0 * sf + r0 * cf) / ct;
+            let d_roll = 0.5 * h * (p0 + yaw0 * stt);
+            let d_pitch = 0.5 * h * (q0 * cf - r0 * sf);
+            let (sd, cd) = small_sin_cos(d_roll);
+            let (sp, cp) = small_sin_cos(d_pitch);
+            (
+                sf * cd + cf * sd,
+                cf * cd - sf * sd,
+                stt * cp + ct * sp,
+                ct * cp - stt * sp,
+            )
+        } else {
+            (sf, cf, stt, ct)
+        };
         let yaw_rate = (q * sf + rr * cf) / ct;
         st.roll_rad += h * (p + yaw_rate * stt);
         st.pitch_rad += h * (q * cf - rr * sf);
@@ -879,7 +960,7 @@ impl Plant {
     }
 
     /// Evaluates again after an input changed the state discontinuously at this instant
-    /// (a lag-free steering step). The tire forces turn with the wheels, so accelerations and
+    /// (a lag-free actuator's step, a new road). The tire forces turn with the wheels, so accelerations and
     /// tire-frame slip velocities jump; extrapolating across the jump would cost an O(h)
     /// error. The multistep history is shifted by the jump instead, so that only the smooth
     /// part of the motion is extrapolated.
@@ -890,6 +971,10 @@ impl Plant {
             s.travel_acc_prev -= s.travel_acc;
             s.v_tire_prev.0 -= s.v_tire.0;
             s.v_tire_prev.1 -= s.v_tire.1;
+            s.f_prev.0 -= s.tire.forces.fx_n;
+            s.f_prev.1 -= s.tire.forces.fy_n;
+            s.r_g_prev -= s.r_g;
+            s.m_rr_prev -= s.m_rr;
         }
         self.evaluate();
         self.dv_prev += self.rot.mul_v(self.acc_v);
@@ -898,6 +983,10 @@ impl Plant {
             s.travel_acc_prev += s.travel_acc;
             s.v_tire_prev.0 += s.v_tire.0;
             s.v_tire_prev.1 += s.v_tire.1;
+            s.f_prev.0 += s.tire.forces.fx_n;
+            s.f_prev.1 += s.tire.forces.fy_n;
+            s.r_g_prev += s.r_g;
+            s.m_rr_prev += s.m_rr;
         }
     }
 
@@ -1077,7 +1166,6 @@ impl Plant {
             let vsx = vx - ws.omega_radps * r_g;
             let vsy = vy + ws.omega_radps * g_y;
             sc.v_tire = (vx, vy);
-            sc.limits = c.torque_limits(ws.omega_radps);
             let mu = match uniform_mu {
                 Some(m) => m,
                 None => self.road.mu(wpos.x, wpos.y),
@@ -1431,6 +1519,31 @@ fn capped(fx: f64, fy: f64, ratio2: f64, s: SpinLoad, b1: f64, a12: f64, a11: f6
     let (fx, fy) = (fx * k, fy * k);
     let w = s.omega + (s.torque + s.g_y * fy - s.r_g * fx) / s.jh;
     (w, (b1 - a12 * w) / a11)
+}
+
+/// sin and cos of a small angle x (|x| ≲ 1e-2 rad: the first omitted terms are x⁷/5040 and
+/// x⁸/40320) \[–\].
+#[inline]
+fn small_sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() > 1e-2 {
+        return x.sin_cos();
+    }
+    let x2 = x * x;
+    (
+        x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0)),
+        1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0)),
+    )
+}
+
+/// The time constant a step of `h` resolves: a lag no longer than the step is taken as no lag
+/// (the actuator steps to its command at the start of the step, see [`Plant::step`]), since
+/// starting the step from the old value would delay the actuator by about a step.
+fn lag_resolved(h: f64, tau: f64) -> f64 {
+    if tau > h {
+        tau
+    } else {
+        0.0
+    }
 }
 
 /// Exact discrete factor of a first-order lag over one step: 1 − exp(−h/τ) (1 for τ = 0).

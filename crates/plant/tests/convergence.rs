@@ -116,57 +116,72 @@ fn halving_the_step_builtin_8x8() {
 }
 
 /// The default scheme is second order: with smooth inputs (held over the driver's 10 ms),
-/// halving the step divides the error against a fine reference by about four, not two.
+/// halving the step divides the error against a fine reference by about four, not two. Two
+/// cases of the default vehicle: a pulse of drive torque and steering, and braking on the
+/// motors' power limit (the envelope moves with the spin rate).
 #[test]
 fn the_default_scheme_is_second_order() {
     let p = PlantParams::from_vehicle(&multiaxle_vehicle::Vehicle::builtin("paper-8x8").unwrap());
-    let run = |step: f64| {
-        let mut p = p.clone();
-        p.integration.step_s = step;
-        let mut plant = Plant::new(p).unwrap();
-        plant.set_forward_speed(10.0);
-        let mut input = PlantInputs::zeros(plant.wheel_count());
-        let every = (1e-2 / step).round() as usize;
-        let mut out = Vec::new();
-        for k in 0..(3.0 / step).round() as usize {
-            let t = ((k / every) as f64) * 1e-2;
-            // A raised-cosine pulse of drive torque and steering over the first second.
-            let w = if t < 1.0 {
-                0.5 * (1.0 - (2.0 * std::f64::consts::PI * t).cos())
-            } else {
-                0.0
-            };
-            input
-                .wheel_torque_nm
-                .iter_mut()
-                .for_each(|x| *x = 3000.0 * w);
-            input.steer_rad = 0.05 * w;
-            plant.step(&input).unwrap();
-            if (k + 1) % every == 0 {
-                let s = plant.state();
-                out.push([s.velocity_mps[0], s.velocity_mps[1], s.yaw_rad, s.roll_rad]);
+    // Wheel torque and steering at time t (t on the 10 ms grid).
+    type Inputs = fn(f64) -> (f64, f64);
+    let pulse: Inputs = |t| {
+        let w = if t < 1.0 {
+            0.5 * (1.0 - (2.0 * std::f64::consts::PI * t).cos())
+        } else {
+            0.0
+        };
+        (3000.0 * w, 0.05 * w)
+    };
+    let braking: Inputs = |t| (-6000.0 * (t / 0.2).min(1.0), 0.0);
+    for (case, inputs, speed) in [("pulse", pulse, 10.0), ("braking", braking, 20.0)] {
+        let run = |step: f64| {
+            let mut p = p.clone();
+            p.integration.step_s = step;
+            let mut plant = Plant::new(p).unwrap();
+            plant.set_forward_speed(speed);
+            let mut input = PlantInputs::zeros(plant.wheel_count());
+            let every = (1e-2 / step).round() as usize;
+            let mut out = Vec::new();
+            for k in 0..(3.0 / step).round() as usize {
+                let (torque, steer) = inputs(((k / every) as f64) * 1e-2);
+                input.wheel_torque_nm.iter_mut().for_each(|x| *x = torque);
+                input.steer_rad = steer;
+                plant.step(&input).unwrap();
+                if (k + 1) % every == 0 {
+                    let s = plant.state();
+                    out.push([
+                        s.velocity_mps[0],
+                        s.velocity_mps[1],
+                        s.yaw_rad,
+                        s.roll_rad,
+                        s.pitch_rad,
+                    ]);
+                }
             }
+            out
+        };
+        let h = p.integration.step_s;
+        let reference = run(h / 16.0);
+        let error = |r: &[[f64; 5]], i: usize| {
+            r.iter()
+                .zip(&reference)
+                .map(|(a, b)| (a[i] - b[i]).abs())
+                .fold(0.0, f64::max)
+        };
+        let (coarse, fine) = (run(h), run(0.5 * h));
+        for (i, name) in ["V_x", "V_y", "yaw", "roll", "pitch"].iter().enumerate() {
+            let (ec, ef) = (error(&coarse, i), error(&fine, i));
+            if ec < 1e-12 {
+                // Nothing to converge (no lateral motion when braking straight).
+                continue;
+            }
+            let ratio = ec / ef;
+            println!(
+                "{case}, {name}: error {ec:.3e} at {} ms, {ef:.3e} at {} ms, ratio {ratio:.2}",
+                h * 1e3,
+                0.5 * h * 1e3
+            );
+            assert!(ratio > 3.0, "{case}, {name}: ratio {ratio}");
         }
-        out
-    };
-    let h = p.integration.step_s;
-    let reference = run(h / 16.0);
-    let error = |r: &[[f64; 4]], i: usize| {
-        r.iter()
-            .zip(&reference)
-            .map(|(a, b)| (a[i] - b[i]).abs())
-            .fold(0.0, f64::max)
-    };
-    let (coarse, fine) = (run(h), run(0.5 * h));
-    for (i, name) in ["V_x", "V_y", "yaw", "roll"].iter().enumerate() {
-        let ratio = error(&coarse, i) / error(&fine, i);
-        println!(
-            "{name}: error {:.3e} at {} ms, {:.3e} at {} ms, ratio {ratio:.2}",
-            error(&coarse, i),
-            h * 1e3,
-            error(&fine, i),
-            0.5 * h * 1e3
-        );
-        assert!(ratio > 3.0, "{name}: ratio {ratio}");
     }
 }
