@@ -123,17 +123,21 @@
 //! body and the suspension explicitly. Two schemes ([`IntegrationScheme`]):
 //!
 //! - *Second order (default, h = 2 ms)*, an IMEX Crank–Nicolson / Adams–Bashforth 2
-//!   scheme. V, ω, ṡ advance by AB2, h (3/2 a_n − 1/2 a_{n−1}); p, the Euler angles and s
-//!   by the trapezoid of old and new velocities. ω_j, κ', tan α' are Crank–Nicolson
-//!   (θ = 1/2) in their own stiff terms; the body-driven slip velocities V_x, V_sy that
-//!   force them, the rolling radius in V_x − ω r and the low-speed denominator V_e are
+//!   scheme. V, ω, ṡ advance by AB2, h (3/2 a_n − 1/2 a_{n−1}); p and s by the trapezoid of
+//!   old and new velocities, the Euler angles likewise with their rates taken at the
+//!   predicted mid-step angles. ω_j, κ', tan α' are Crank–Nicolson (θ = 1/2) in their own
+//!   stiff terms; the body-driven slip velocities V_x, V_sy that force them, the rolling
+//!   radius in V_x − ω r, the low-speed denominator V_e and the rolling resistance are
 //!   extrapolated to mid-step from this and the previous evaluation (in the tire frame, so
-//!   that the steering's own motion is extrapolated too), and the spin
-//!   equation takes the exact mean of the motor lag over the step. A lag-free steering
-//!   actuator steps to the held command at the start of the step: the evaluation is then
-//!   repeated at the new angle (only when the command changed), and the multistep history
-//!   is shifted by the jump this makes in the accelerations and slip velocities, so that
-//!   only the smooth part of the motion is extrapolated. The first step after
+//!   that the steering's own motion is extrapolated too). The spin equation takes the exact
+//!   mean of the motor lag over the step within the motor envelope at the extrapolated
+//!   mid-step spin rate; the delivered torque at the end of the step lies within the envelope
+//!   at the new spin rate. A lag-free actuator (or one whose lag is no longer than the step,
+//!   which the step could not resolve) steps to the held command at the start of the step:
+//!   the evaluation is then repeated at the new angle or torque (only when a command
+//!   changed), and the multistep history is shifted by the jump this makes in the
+//!   accelerations, slip velocities and tire forces, so that only the smooth part of the
+//!   motion is extrapolated; so is a new road ([`Plant::set_road`]). The first step after
 //!   [`Plant::new`], [`Plant::settle`] or [`Plant::set_forward_speed`] is an Euler step (no
 //!   history yet).
 //! - *First order (h = 1 ms was its default)*: semi-implicit (symplectic) Euler — V, ω, ṡ
