@@ -236,11 +236,7 @@ pub fn vehicle_show(name: Option<&str>) -> Result<(), String> {
             let b = BUILTINS.iter().find(|b| b.name == name).ok_or_else(|| {
                 format!(
                     "no built-in vehicle `{name}` (built-ins: {})",
-                    BUILTINS
-                        .iter()
-                        .map(|b| b.name)
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    multiaxle_vehicle::builtin_names()
                 )
             })?;
             print!("{}", b.source);

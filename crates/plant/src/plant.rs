@@ -383,6 +383,7 @@ impl Plant {
                     - (ax.spring_preload_n + ax.unsprung_mass_kg * g)
                         / tp.vertical_stiffness_n_per_m;
                 let m = ax.motors[side];
+                let motor_tau = lag_resolved(h, m.time_constant_s);
                 let j_spin = ax.wheel_spin_inertia_kg_m2
                     + m.reducer_ratio * m.reducer_ratio * m.rotor_inertia_kg_m2;
                 let p_perp = M3::perp_projector(e);
@@ -427,14 +428,10 @@ impl Plant {
                     inv_efficiency: 1.0 / m.reducer_efficiency,
                     k_motoring: m.reducer_efficiency * m.reducer_ratio,
                     k_regen: m.reducer_ratio / m.reducer_efficiency,
-                    motor_lag: lag_factor(h, lag_resolved(h, m.time_constant_s)),
+                    motor_lag: lag_factor(h, motor_tau),
                     motor_mean: match params.integration.scheme {
-                        IntegrationScheme::SemiImplicitEuler => {
-                            lag_factor(h, lag_resolved(h, m.time_constant_s))
-                        }
-                        IntegrationScheme::ImexAb2 => {
-                            lag_mean_factor(h, lag_resolved(h, m.time_constant_s))
-                        }
+                        IntegrationScheme::SemiImplicitEuler => lag_factor(h, motor_tau),
+                        IntegrationScheme::ImexAb2 => lag_mean_factor(h, motor_tau),
                     },
                     inv_j_spin: 1.0 / j_spin,
                 });
@@ -767,7 +764,7 @@ impl Plant {
             // the same instant (on a power limit the envelope moves with ω).
             let w = c0 - 1.0;
             let omega_mid = ws.omega_radps + w * (ws.omega_radps - sc.omega_prev);
-            let (lo, hi) = if w == 0.0 && !second_order {
+            let (lo, hi) = if w == 0.0 {
                 sc.limits
             } else {
                 c.torque_limits(omega_mid)
@@ -965,28 +962,24 @@ impl Plant {
     /// error. The multistep history is shifted by the jump instead, so that only the smooth
     /// part of the motion is extrapolated.
     fn reevaluate_after_jump(&mut self) {
-        self.dv_prev = self.dv_prev - self.rot.mul_v(self.acc_v);
-        self.acc_w_prev = self.acc_w_prev - self.acc_w;
-        for s in self.scratch.iter_mut() {
-            s.travel_acc_prev -= s.travel_acc;
-            s.v_tire_prev.0 -= s.v_tire.0;
-            s.v_tire_prev.1 -= s.v_tire.1;
-            s.f_prev.0 -= s.tire.forces.fx_n;
-            s.f_prev.1 -= s.tire.forces.fy_n;
-            s.r_g_prev -= s.r_g;
-            s.m_rr_prev -= s.m_rr;
-        }
+        self.shift_history(-1.0);
         self.evaluate();
-        self.dv_prev += self.rot.mul_v(self.acc_v);
-        self.acc_w_prev += self.acc_w;
+        self.shift_history(1.0);
+    }
+
+    /// Adds `sign` × the current evaluation's values to their history (the extrapolated
+    /// quantities of the second-order scheme).
+    fn shift_history(&mut self, sign: f64) {
+        self.dv_prev += self.rot.mul_v(self.acc_v) * sign;
+        self.acc_w_prev += self.acc_w * sign;
         for s in self.scratch.iter_mut() {
-            s.travel_acc_prev += s.travel_acc;
-            s.v_tire_prev.0 += s.v_tire.0;
-            s.v_tire_prev.1 += s.v_tire.1;
-            s.f_prev.0 += s.tire.forces.fx_n;
-            s.f_prev.1 += s.tire.forces.fy_n;
-            s.r_g_prev += s.r_g;
-            s.m_rr_prev += s.m_rr;
+            s.travel_acc_prev += sign * s.travel_acc;
+            s.v_tire_prev.0 += sign * s.v_tire.0;
+            s.v_tire_prev.1 += sign * s.v_tire.1;
+            s.f_prev.0 += sign * s.tire.forces.fx_n;
+            s.f_prev.1 += sign * s.tire.forces.fy_n;
+            s.r_g_prev += sign * s.r_g;
+            s.m_rr_prev += sign * s.m_rr;
         }
     }
 

@@ -649,11 +649,7 @@ fn vehicle_source(name: &str, base_dir: &Path) -> Result<Source, String> {
         .ok_or_else(|| {
             format!(
                 "`{name}` is neither a file nor a built-in vehicle (built-ins: {})",
-                BUILTINS
-                    .iter()
-                    .map(|b| b.name)
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                multiaxle_vehicle::builtin_names()
             )
         })
 }

@@ -20,4 +20,4 @@ pub use error::FileError;
 pub use spec::{
     AeroSpec, AxleSpec, BodySpec, ControllerSpec, MotorSpec, SteeringSpec, VehicleSpec,
 };
-pub use vehicle::{Axle, Builtin, Vehicle, BUILTINS, DEFAULT_VEHICLE};
+pub use vehicle::{builtin_names, Axle, Builtin, Vehicle, BUILTINS, DEFAULT_VEHICLE};

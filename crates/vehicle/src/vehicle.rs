@@ -71,6 +71,15 @@ pub const BUILTINS: &[Builtin] = &[
     },
 ];
 
+/// The names of the built-in vehicles, comma-separated (for messages).
+pub fn builtin_names() -> String {
+    BUILTINS
+        .iter()
+        .map(|b| b.name)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// Name of the default vehicle (the paper's 8-axle, 16-motor vehicle).
 pub const DEFAULT_VEHICLE: &str = "paper-8x8";
 
@@ -86,11 +95,7 @@ impl Vehicle {
                 position: None,
                 message: format!(
                     "no built-in vehicle of that name (built-ins: {})",
-                    BUILTINS
-                        .iter()
-                        .map(|b| b.name)
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    builtin_names()
                 ),
             })?;
         Self::from_source(&format!("builtin:{}", b.name), b.source, Path::new("."))
