@@ -960,7 +960,10 @@ impl Plant {
     /// (a lag-free actuator's step, a new road). The tire forces turn with the wheels, so accelerations and
     /// tire-frame slip velocities jump; extrapolating across the jump would cost an O(h)
     /// error. The multistep history is shifted by the jump instead, so that only the smooth
-    /// part of the motion is extrapolated.
+    /// part of the motion is extrapolated. Rare (at a lag-free actuator's new command), so kept
+    /// out of the step's code.
+    #[cold]
+    #[inline(never)]
     fn reevaluate_after_jump(&mut self) {
         self.shift_history(-1.0);
         self.evaluate();
