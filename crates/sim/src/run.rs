@@ -1,13 +1,6 @@
 //! One closed-loop run: scenario + vehicle + controller → time series, summary, wear
-//! (SPEC §7–§8). The loop, at the plant's fixed step:
-//!
-//! 1. every [`DRIVER_SAMPLE_S`] the driver reads the vehicle's pose and speed and gives δ₁ and
-//!    the drive-force demand, held until its next sample (driver and controller read the
-//!    plant's outputs, which describe the current instant, not the start of the last step);
-//! 2. at the controller's own sample time, the controller (E-drive or M-drive) turns the
-//!    measurements into wheel torques, held between samples (zero-order hold, as an ECU);
-//! 3. the plant steps; the tire-wear integrals are fed from its per-wheel outputs;
-//! 4. every `output_interval_s` a row of the time series is recorded.
+//! (SPEC §7–§8), as a loop over the steppable [`Simulation`]; the types of its results; and
+//! the paper's E-drive against M-drive comparison.
 //!
 //! The yaw-rate and sideslip references are those of the paper's reference model (SPEC §4,
 //! eq. (16)) for both controllers: the M-drive run carries an E-drive controller as an
@@ -18,23 +11,17 @@
 //! with [`Outcome::Failed`], keeping everything recorded up to that time. Only path-following
 //! maneuvers have a course to leave.
 
-use multiaxle_control::{
-    Controller, ControllerParams, DriveController, MDrive, Measurements, WheelTorques,
-};
-use multiaxle_plant::{Plant, PlantInputs, PlantOutputs, PlantParams};
-use multiaxle_scenario::driver::angle_for_lateral_accel_rad;
+use multiaxle_control::ControllerParams;
 use multiaxle_scenario::metrics::{error_stats, max_abs, rms};
-use multiaxle_scenario::optimal::{MAX_DESIGN_SPEED_MPS, MAX_FEEDFORWARD_POINTS};
 use multiaxle_scenario::{
-    cones_hit, fmvss126_yaw_ratios, iso7401_step, DriverContext, DriverInputs, Maneuver, Pose,
-    Scenario, SpeedController, SpeedMode, SpeedParams, TimeTable, VehicleWear, WearParams,
-    WearReport, WearSample, YawFeedForward,
+    cones_hit, fmvss126_yaw_ratios, iso7401_step, Maneuver, Pose, Scenario, WearReport,
 };
-use multiaxle_tire::TireModel;
 use multiaxle_vehicle::Vehicle;
 use serde::Serialize;
 
 use crate::assemble::{controller_params, AssembleError};
+pub use crate::signals::columns;
+use crate::simulation::{Simulation, Status};
 
 /// Sample time of the driver model \[s\]: a human driver's steering bandwidth is a few hertz
 /// (reaction delay 0.15 s, neuromuscular lag 0.1 s), so 100 Hz samples it finely, and the
@@ -272,91 +259,12 @@ pub struct RunResult {
     pub wear: Vec<WearReport>,
 }
 
-fn wheel_label(i: usize) -> String {
-    format!("{}{}", i / 2 + 1, if i % 2 == 0 { "l" } else { "r" })
-}
-
-/// Column names of the time series for `wheels` wheels.
-pub fn columns(wheels: usize) -> Vec<String> {
-    let mut c: Vec<String> = [
-        "t_s",
-        "x_m",
-        "y_m",
-        "psi_rad",
-        "u_mps",
-        "v_mps",
-        "yaw_rate_radps",
-        "beta_rad",
-        "ay_mps2",
-        "delta1_rad",
-        "delta1_delivered_rad",
-        "yaw_rate_ref_radps",
-        "beta_ref_rad",
-        "mz_nm",
-        "mz_ff_nm",
-        "mz_fb_nm",
-        "weight_a",
-        "lateral_error_m",
-        "drive_force_demand_n",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    for q in [
-        "fz_n",
-        "fx_n",
-        "fy_n",
-        "torque_nm",
-        "omega_radps",
-        "kappa",
-        "alpha_rad",
-        // Appended last so that the earlier columns keep their positions: the road-wheel
-        // angle of each wheel, which the replay draws.
-        "steer_rad",
-    ] {
-        for i in 0..wheels {
-            c.push(format!("{q}_{}", wheel_label(i)));
-        }
-    }
-    c
-}
-
 /// Whether the sideslip of a body moving at (u, v) \[m/s\] means anything: its planar speed
 /// is at least [`SIDESLIP_MIN_SPEED_MPS`] (or not finite, so that a broken state is never
 /// skipped).
 pub fn judges_sideslip(u_mps: f64, v_mps: f64) -> bool {
     let speed = u_mps.hypot(v_mps);
     speed.is_nan() || speed >= SIDESLIP_MIN_SPEED_MPS
-}
-
-fn measurements(o: &PlantOutputs, delta1: f64, demand: f64) -> Measurements {
-    let mut m = Measurements::new(o.wheels.len());
-    m.speed_mps = o.body.u_mps;
-    m.sideslip_rad = o.body.beta_rad;
-    m.yaw_rate_rad_s = o.body.r_radps;
-    m.steer_rad = delta1;
-    m.drive_force_demand_n = demand;
-    for (w, pw) in m.wheels.iter_mut().zip(&o.wheels) {
-        w.steer_rad = pw.steer_rad;
-        w.normal_load_n = pw.fz_n;
-        w.lateral_force_n = pw.fy_n;
-        w.spin_rad_s = pw.omega_radps;
-        w.road_mu = pw.mu;
-    }
-    m
-}
-
-/// The E-drive's feed-forward yaw moment per unit first-axle angle against speed, as the
-/// controller applies it (G_ff of eqs. (9), (12), (13), faded to zero at standstill like
-/// M_z), up to the driver's highest design speed: what a driver whose model is the
-/// controller's reference model expects it to add. `None` if a gain is not finite.
-fn yaw_feedforward(c: &Controller) -> Option<YawFeedForward> {
-    let u_min = c.upper().params().min_speed_mps;
-    YawFeedForward::sample(MAX_DESIGN_SPEED_MPS, MAX_FEEDFORWARD_POINTS, |u| {
-        let fade = (u / u_min).clamp(0.0, 1.0);
-        c.gains_at(u.max(u_min))
-            .map_or(f64::NAN, |g| fade * g.feed_forward.g_ff)
-    })
 }
 
 /// Runs `scenario` on `vehicle` with `controller`. Deterministic: the same inputs give
@@ -407,348 +315,25 @@ pub fn run_with_params(
     options: &RunOptions,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, RunError> {
-    let params = *params;
-    let edrive = Controller::new(&params).map_err(AssembleError::Controller)?;
-    let yaw_feedforward = match controller {
-        ControllerKind::Edrive => Some(yaw_feedforward(&edrive).ok_or_else(|| {
-            RunError::Driver(
-                "the E-drive's feed-forward gain G_ff is not finite at some speed up to \
-                 70 m/s, so no driver model of the controlled vehicle can be made"
-                    .into(),
-            )
-        })?),
-        ControllerKind::Mdrive => None,
-    };
-    // The M-drive run keeps an E-drive controller as observer of the reference model.
-    let (mut drive, mut observer) = match controller {
-        ControllerKind::Edrive => (DriveController::EDrive(edrive), None),
-        ControllerKind::Mdrive => (
-            DriveController::MDrive(MDrive::new(&params).map_err(AssembleError::Controller)?),
-            Some(edrive),
-        ),
-    };
-    // Sizes are bounded before any work (issue 17): the scenario reader enforces these for
-    // files, this guards scenarios built or edited in code.
-    let duration = scenario.duration_s;
-    if !(duration.is_finite() && duration > 0.0 && duration <= multiaxle_scenario::MAX_DURATION_S) {
-        return Err(RunError::Limit(format!(
-            "scenario `{}`: duration_s = {duration} s; it must be in (0, {}] s",
-            scenario.name,
-            multiaxle_scenario::MAX_DURATION_S
-        )));
+    let mut sim = Simulation::with_params(scenario, vehicle, params, controller, options)?;
+    let mut next_report = 0.0;
+    while sim.status() == &Status::Running {
+        let done = sim.progress();
+        if done >= next_report {
+            progress(done);
+            next_report = done + 0.01;
+        }
+        sim.step();
     }
-    let interval = scenario.output_interval_s;
-    if !(interval > 0.0 && duration / interval <= multiaxle_scenario::MAX_OUTPUT_ROWS as f64) {
-        return Err(RunError::Limit(format!(
-            "scenario `{}`: output_interval_s = {interval} s gives more than {} rows",
-            scenario.name,
-            multiaxle_scenario::MAX_OUTPUT_ROWS
-        )));
-    }
-    let mut plant_params = PlantParams::from_vehicle(vehicle);
-    if let Some(h) = options.plant_step_s {
-        if !(h.is_finite() && h >= MIN_PLANT_STEP_S) {
-            return Err(RunError::PlantStep(format!(
-                "{h} s is below the smallest plant step {MIN_PLANT_STEP_S} s"
-            )));
-        }
-        plant_params.integration.step_s = h;
-    }
-    let h = plant_params.integration.step_s;
-    let fastest = vehicle.fastest_mode();
-    let ratio = fastest.rate_per_s * h;
-    if ratio.is_nan() || ratio > multiaxle_vehicle::MAX_RATE_TIMES_STEP {
-        return Err(RunError::PlantStep(format!(
-            "{h} s is too coarse for vehicle `{}`: its {} has |λ| = {:.0} rad/s and |λ|·h = {:.2} > {}",
-            vehicle.name(),
-            fastest.mode,
-            fastest.rate_per_s,
-            fastest.rate_per_s * h,
-            multiaxle_vehicle::MAX_RATE_TIMES_STEP
-        )));
-    }
-    let mut plant = Plant::with_road(plant_params, scenario.road.clone())?;
-    let dt = plant.step_s();
-    let n_wheels = plant.outputs().wheels.len();
-    let u0 = scenario.initial_speed_mps;
-    let lin = vehicle.linear();
-    let angle_at_0_3g = lin
-        .state_space(u0.max(1.0))
-        .and_then(|ss| {
-            angle_for_lateral_accel_rad(
-                0.3 * vehicle.spec.gravity_mps2,
-                u0.max(1.0),
-                ss.yaw_gain(0.0),
-            )
-        })
-        .map(f64::abs);
-    let ctx = DriverContext {
-        linear: lin,
-        steering_lag_s: vehicle.spec.steering.actuator_time_constant_s,
-        mass_kg: vehicle.total_mass_kg,
-        wheelbase_m: vehicle.wheelbase_to_reference_m(),
-        max_road_wheel_rad: vehicle.spec.steering.max_angle_deg.to_radians(),
-        min_step_s: dt,
-        angle_at_0_3g_rad: angle_at_0_3g,
-        yaw_feedforward,
-    };
-    let mut driver = scenario
-        .build_driver(&ctx)
-        .map_err(|e| RunError::Driver(e.to_string()))?;
-    if let Some(trace) = &options.speed_trace {
-        let table =
-            TimeTable::new(trace).map_err(|e| RunError::Driver(format!("speed trace: {e}")))?;
-        let mode = SpeedMode::Trace {
-            speed: table,
-            feedforward_mass_kg: Some(vehicle.total_mass_kg),
-        };
-        driver.speed = SpeedController::new(mode, SpeedParams::for_mass(vehicle.total_mass_kg))
-            .map_err(|e| RunError::Driver(e.to_string()))?;
-    }
-    // Start at the scenario speed with the pedal that holds it against drag and rolling
-    // resistance, so the paper's "pedal held" procedure does not start from a standstill pedal.
-    let drag = 0.5 * vehicle.spec.aero.air_density_kg_m3 * vehicle.spec.aero.drag_area_m2 * u0 * u0;
-    let rolling: f64 = (0..vehicle.axles.len())
-        .map(|i| {
-            2.0 * vehicle.tire(i).properties().rolling_resistance
-                * vehicle.axles[i].static_wheel_load_n
-        })
-        .sum();
-    driver.speed.preset_force(drag + rolling);
-    plant.set_forward_speed(u0);
-    // The plant's outputs describe its current state: the scenario starts at plant time t0.
-    let mut inputs = PlantInputs {
-        steer_rad: 0.0,
-        wheel_torque_nm: vec![0.0; n_wheels],
-    };
-    let t0 = plant.time_s();
-
-    let controller_every = ((params.sample_time_s / dt).round() as usize).max(1);
-    let driver_every = ((DRIVER_SAMPLE_S / dt).round() as usize).max(1);
-    for (what, period, every) in [
-        (
-            "controller sample time",
-            params.sample_time_s,
-            controller_every,
-        ),
-        ("driver sample time", DRIVER_SAMPLE_S, driver_every),
-    ] {
-        if (every as f64 * dt - period).abs() > 1e-9 * period {
-            return Err(RunError::PlantStep(format!(
-                "{dt} s does not divide the {what} {period} s"
-            )));
-        }
-    }
-    // Held between driver samples (zero-order hold).
-    let mut drv = multiaxle_scenario::DriverOutput {
-        steering_wheel_rad: 0.0,
-        road_wheel_rad: 0.0,
-        drive_force_n: 0.0,
-        lateral_error_m: 0.0,
-        target_speed_mps: u0,
-        pedal_held: false,
-    };
-    let output_every = ((scenario.output_interval_s / dt).round() as usize).max(1);
-    let steps = (scenario.duration_s / dt).round() as usize;
-    let columns = columns(n_wheels);
-    let mut series = TimeSeries {
-        columns,
-        rows: Vec::with_capacity(
-            (steps / output_every).min(multiaxle_scenario::MAX_OUTPUT_ROWS) + 2,
-        ),
-    };
-    let mut wear = VehicleWear::new(vehicle.axles.len());
-    let mut wear_samples = vec![
-        WearSample {
-            fx_n: 0.0,
-            fy_n: 0.0,
-            vsx_mps: 0.0,
-            vsy_mps: 0.0,
-            fz_n: 0.0,
-            kappa: 0.0,
-            alpha_rad: 0.0,
-            vx_mps: 0.0
-        };
-        n_wheels
-    ];
-    let mut torques = WheelTorques {
-        count: n_wheels,
-        torque_nm: [0.0; multiaxle_core::MAX_WHEELS],
-        faults: Default::default(),
-    };
-    let mut reference = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0); // β_d, r_d, M_z, M_ff, M_fb, a
-    let mut outcome = Outcome::Completed;
-    let mut simulated = 0.0;
-
-    let progress_every = (steps / 100).max(1);
-    let follows_path = scenario.is_closed_loop_steering();
-    for k in 0..=steps {
-        let t = k as f64 * dt;
-        if k % progress_every == 0 {
-            progress(k as f64 / steps.max(1) as f64);
-        }
-        let o = plant.outputs();
-        let b = &o.body;
-        if k % driver_every == 0 {
-            drv = driver.step(
-                dt * driver_every as f64,
-                &DriverInputs {
-                    t_s: t,
-                    x_m: b.cg_position_m[0],
-                    y_m: b.cg_position_m[1],
-                    psi_rad: b.yaw_rad,
-                    u_mps: b.u_mps,
-                    yaw_rate_radps: b.r_radps,
-                    v_mps: b.v_mps,
-                },
-            );
-        }
-        let lateral_error = drv.lateral_error_m;
-        if k % controller_every == 0 {
-            // The ECU measures the angle the actuator has delivered, not the driver's command
-            // (SPEC §7): the feed-forward and the reference model must not run ahead of the
-            // wheels by the actuator's lag.
-            let m = measurements(o, plant.state().steer_rad, drv.drive_force_n);
-            torques = drive.step(&m);
-            let report = match (&drive, observer.as_mut()) {
-                (_, Some(obs)) => {
-                    obs.step(&m);
-                    Some(*obs.last_step())
-                }
-                (d, None) => d.last_step().copied(),
-            };
-            if let Some(r) = report {
-                let mz = match controller {
-                    ControllerKind::Edrive => r.m_z_nm,
-                    ControllerKind::Mdrive => 0.0,
-                };
-                reference = (
-                    r.upper.beta_d_rad,
-                    r.upper.r_d_rad_s,
-                    mz,
-                    r.m_ff_nm(),
-                    r.m_fb_nm(),
-                    r.weight_a(),
-                );
-                if controller == ControllerKind::Mdrive {
-                    reference.3 = 0.0;
-                    reference.4 = 0.0;
-                }
-            }
-        }
-        if k % output_every == 0 {
-            let mut row = Vec::with_capacity(series.columns.len());
-            row.extend([
-                t,
-                b.cg_position_m[0],
-                b.cg_position_m[1],
-                b.yaw_rad,
-                b.u_mps,
-                b.v_mps,
-                b.r_radps,
-                b.beta_rad,
-                b.ay_mps2,
-                drv.road_wheel_rad,
-                plant.state().steer_rad,
-                reference.1,
-                reference.0,
-                reference.2,
-                reference.3,
-                reference.4,
-                reference.5,
-                drv.lateral_error_m,
-                drv.drive_force_n,
-            ]);
-            for q in 0..8 {
-                row.extend(o.wheels.iter().map(|w| match q {
-                    0 => w.fz_n,
-                    1 => w.fx_n,
-                    2 => w.fy_n,
-                    3 => w.torque_nm,
-                    4 => w.omega_radps,
-                    5 => w.kappa,
-                    6 => w.alpha_rad,
-                    _ => w.steer_rad,
-                }));
-            }
-            series.rows.push(row);
-        }
-        simulated = t;
-        // A state that is non-finite or beyond anything a vehicle does is a numerical
-        // failure, checked before the spin test so that a blow-up is never reported as a spin.
-        if let Some(reason) = implausible_state(b, lateral_error) {
-            outcome = Outcome::Failed {
-                kind: FailureKind::NonFinite,
-                time_s: t,
-                reason,
-            };
-            break;
-        }
-        if judges_sideslip(b.u_mps, b.v_mps) && b.beta_rad.abs() > SPIN_SIDESLIP_RAD {
-            outcome = Outcome::Failed {
-                kind: FailureKind::Spin,
-                time_s: t,
-                reason: format!("the vehicle spun: |β| = {:.2} rad", b.beta_rad.abs()),
-            };
-            break;
-        }
-        // Only a path-following run has a course to leave; an open-loop step steer turns away
-        // from its start line by design.
-        if follows_path && lateral_error.abs() > COURSE_LIMIT_M {
-            outcome = Outcome::Failed {
-                kind: FailureKind::LeftCourse,
-                time_s: t,
-                reason: format!("the vehicle left the course: {lateral_error:.1} m from the path"),
-            };
-            break;
-        }
-        if k == steps {
-            break;
-        }
-        inputs.steer_rad = drv.road_wheel_rad;
-        inputs
-            .wheel_torque_nm
-            .copy_from_slice(&torques.torque_nm[..n_wheels]);
-        if let Err(e) = plant.step(&inputs) {
-            outcome = Outcome::Failed {
-                kind: FailureKind::NonFinite,
-                time_s: plant.time_s() - t0,
-                reason: e.to_string(),
-            };
-            break;
-        }
-        for (s, w) in wear_samples.iter_mut().zip(&plant.outputs().wheels) {
-            *s = WearSample {
-                fx_n: w.fx_n,
-                fy_n: w.fy_n,
-                vsx_mps: w.slip_velocity_x_mps,
-                vsy_mps: w.slip_velocity_y_mps,
-                fz_n: w.fz_n,
-                kappa: w.kappa,
-                alpha_rad: w.alpha_rad,
-                vx_mps: w.vx_mps,
-            };
-        }
-        wear.add(dt, &wear_samples);
-    }
-
     progress(1.0);
-    let rated = vehicle.tire(0).properties().rated_load_n;
-    let wear = wear.reports(&WearParams::belted(rated));
-    let summary = summarize(
-        scenario, vehicle, controller, outcome, simulated, &series, &wear, &driver,
-    );
-    Ok(RunResult {
-        summary,
-        timeseries: series,
-        wear,
-    })
+    Ok(sim.finish())
 }
 
+/// The summary of a recorded run (a query over its time series and wear).
 #[allow(clippy::too_many_arguments)]
-fn summarize(
+pub(crate) fn summarize(
     scenario: &Scenario,
-    vehicle: &Vehicle,
+    vehicle_name: &str,
     controller: ControllerKind,
     outcome: Outcome,
     simulated_s: f64,
@@ -786,13 +371,12 @@ fn summarize(
     let beta_err = error_stats(&beta, &beta_ref);
     let cones_hit = match &scenario.maneuver {
         Maneuver::Iso3888 { body, .. } => {
-            let poses: Vec<Pose> = ts
-                .rows
-                .iter()
-                .map(|row| Pose {
-                    x_m: row[1],
-                    y_m: row[2],
-                    psi_rad: row[3],
+            let (x, y, psi) = (col("x_m"), col("y_m"), col("psi_rad"));
+            let poses: Vec<Pose> = (0..x.len().min(y.len()).min(psi.len()))
+                .map(|i| Pose {
+                    x_m: x[i],
+                    y_m: y[i],
+                    psi_rad: psi[i],
                 })
                 .collect();
             let mut hit: Vec<usize> = cones_hit(&scenario.cones(), body, &poses, 0.15)
@@ -837,7 +421,7 @@ fn summarize(
     };
     Summary {
         scenario: scenario.name.clone(),
-        vehicle: vehicle.name().to_string(),
+        vehicle: vehicle_name.to_string(),
         controller,
         outcome,
         simulated_s,

@@ -1,0 +1,709 @@
+//! The closed loop as one steppable value: plant, drive controller, driver and their
+//! zero-order holds. [`Simulation::new`] does all the checking and assembly; after that the
+//! caller owns the loop, one controller period per [`Simulation::step`] (or
+//! [`Simulation::step_with`], where the caller supplies the steering and/or the wheel torques
+//! of the period), and [`Simulation::finish`] turns the record into a [`RunResult`].
+//! [`crate::run::run`] is a loop over it; the CLI, sweeps, the paper, Python and the FMU all
+//! drive this type.
+//!
+//! The loop at the plant's fixed step h (SPEC §7–§8), at each tick k (time k·h):
+//!
+//! 1. every [`DRIVER_SAMPLE_S`] the driver reads the vehicle's pose and speed and gives δ₁ and
+//!    the drive-force demand, held until its next sample (driver and controller read the
+//!    plant's outputs, which describe the current instant, not the start of the last step);
+//! 2. at the controller's own sample time, the controller (E-drive or M-drive) turns the
+//!    measurements into wheel torques, held between samples (zero-order hold, as an ECU);
+//! 3. every `output_interval_s` a row of the time series is recorded, and the state is checked
+//!    (numerical failure, spin, leaving the course);
+//! 4. the plant steps; the tire-wear integrals are fed from its per-wheel outputs.
+//!
+//! Between calls the simulation rests at a controller tick with step 1 done, so that
+//! [`Simulation::measurements`] shows what the controller is about to see.
+
+use multiaxle_control::{
+    Controller, ControllerParams, DriveController, MDrive, Measurements, WheelTorques,
+};
+use multiaxle_plant::{Plant, PlantInputs, PlantOutputs, PlantParams};
+use multiaxle_scenario::driver::angle_for_lateral_accel_rad;
+use multiaxle_scenario::optimal::{MAX_DESIGN_SPEED_MPS, MAX_FEEDFORWARD_POINTS};
+use multiaxle_scenario::{
+    Driver, DriverContext, DriverInputs, DriverOutput, Scenario, SpeedController, SpeedMode,
+    SpeedParams, TimeTable, VehicleWear, WearParams, WearSample, YawFeedForward,
+};
+use multiaxle_tire::TireModel;
+use multiaxle_vehicle::Vehicle;
+
+use crate::assemble::{controller_params, AssembleError};
+use crate::run::{
+    implausible_state, judges_sideslip, summarize, ControllerKind, FailureKind, Outcome, RunError,
+    RunOptions, RunResult, TimeSeries, COURSE_LIMIT_M, DRIVER_SAMPLE_S, MIN_PLANT_STEP_S,
+    SPIN_SIDESLIP_RAD,
+};
+use crate::signals::{columns, ControlSignals, Signals};
+
+/// Where a simulation stands.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Status {
+    /// More controller periods to go.
+    Running,
+    /// The run has ended: its full duration, or a failure.
+    Ended(Outcome),
+}
+
+/// What the caller supplies for one controller period in [`Simulation::step_with`]; `None`
+/// leaves that input to the built-in driver or controller.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ExternalInputs<'a> {
+    /// First-axle road-wheel angle command δ₁ to the steering actuator \[rad\].
+    pub steer_rad: Option<f64>,
+    /// Wheel torques \[N·m\], + driving forward, one per wheel (1L, 1R, 2L, …). The plant's
+    /// motor model still applies its envelope to them.
+    pub torques_nm: Option<&'a [f64]>,
+}
+
+/// Why [`Simulation::step_with`] refused its inputs (the simulation did not advance).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InputError {
+    /// A steering angle that is not finite.
+    #[error("steer_rad = {0} is not finite")]
+    SteerNotFinite(f64),
+    /// A torque array of the wrong length.
+    #[error("{given} wheel torques given; the vehicle has {wheels} wheels")]
+    TorqueCount {
+        /// Length given.
+        given: usize,
+        /// Wheels of the vehicle.
+        wheels: usize,
+    },
+    /// A torque that is not finite.
+    #[error("torques_nm[{wheel}] = {value} is not finite")]
+    TorqueNotFinite {
+        /// Wheel index.
+        wheel: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The run has already ended.
+    #[error("the run has ended ({0:?})")]
+    Ended(Outcome),
+}
+
+/// Tick periods of the multi-rate loop, in plant steps.
+#[derive(Clone, Copy, Debug)]
+struct Rates {
+    /// Plant step h \[s\].
+    dt: f64,
+    controller: usize,
+    driver: usize,
+    output: usize,
+    /// Last tick (the scenario's duration).
+    steps: usize,
+}
+
+/// The closed loop of one run (see the module doc).
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    scenario: Scenario,
+    vehicle_name: String,
+    rated_load_n: f64,
+    kind: ControllerKind,
+    plant: Plant,
+    drive: DriveController,
+    /// The M-drive run keeps an E-drive controller as observer of the reference model, so
+    /// that both runs are judged against the same reference.
+    observer: Option<Controller>,
+    driver: Driver,
+    rates: Rates,
+    tick: usize,
+    /// Plant time at scenario time 0 \[s\] (after the static equilibrium).
+    t0: f64,
+    follows_path: bool,
+    driver_out: DriverOutput,
+    torques: WheelTorques,
+    control: ControlSignals,
+    inputs: PlantInputs,
+    series: TimeSeries,
+    wear: VehicleWear,
+    wear_samples: Vec<WearSample>,
+    status: Status,
+    simulated_s: f64,
+}
+
+impl Simulation {
+    /// Builds the closed loop of `scenario` on `vehicle` with `controller`, the controller
+    /// assembled from the vehicle file.
+    pub fn new(
+        scenario: &Scenario,
+        vehicle: &Vehicle,
+        controller: ControllerKind,
+        options: &RunOptions,
+    ) -> Result<Self, RunError> {
+        let params = controller_params(vehicle)?;
+        Self::with_params(scenario, vehicle, &params, controller, options)
+    }
+
+    /// [`Simulation::new`] with controller parameters given instead of assembled from the
+    /// vehicle file (e.g. a sweep that edits the fuzzy table). `params` should come from
+    /// [`controller_params`]`(vehicle)`, edited.
+    pub fn with_params(
+        scenario: &Scenario,
+        vehicle: &Vehicle,
+        params: &ControllerParams,
+        controller: ControllerKind,
+        options: &RunOptions,
+    ) -> Result<Self, RunError> {
+        let (drive, observer) = drive_controllers(params, controller)?;
+        check_sizes(scenario)?;
+        let mut plant = Plant::with_road(plant_params(vehicle, options)?, scenario.road.clone())?;
+        let rates = rates(scenario, params, plant.step_s())?;
+        let mut driver = build_driver(scenario, vehicle, &drive, options, rates.dt)?;
+        let u0 = scenario.initial_speed_mps;
+        driver.speed.preset_force(holding_force_n(vehicle, u0));
+        plant.set_forward_speed(u0);
+        let n_wheels = plant.outputs().wheels.len();
+        let t0 = plant.time_s();
+        let mut sim = Self {
+            scenario: scenario.clone(),
+            vehicle_name: vehicle.name().to_string(),
+            rated_load_n: vehicle.tire(0).properties().rated_load_n,
+            kind: controller,
+            drive,
+            observer,
+            driver,
+            rates,
+            tick: 0,
+            t0,
+            follows_path: scenario.is_closed_loop_steering(),
+            driver_out: DriverOutput {
+                steering_wheel_rad: 0.0,
+                road_wheel_rad: 0.0,
+                drive_force_n: 0.0,
+                lateral_error_m: 0.0,
+                target_speed_mps: u0,
+                pedal_held: false,
+            },
+            torques: WheelTorques {
+                count: n_wheels,
+                torque_nm: [0.0; multiaxle_core::MAX_WHEELS],
+                faults: Default::default(),
+            },
+            control: ControlSignals::default(),
+            inputs: PlantInputs {
+                steer_rad: 0.0,
+                wheel_torque_nm: vec![0.0; n_wheels],
+            },
+            series: TimeSeries {
+                columns: columns(n_wheels),
+                rows: Vec::with_capacity(
+                    (rates.steps / rates.output).min(multiaxle_scenario::MAX_OUTPUT_ROWS) + 2,
+                ),
+            },
+            wear: VehicleWear::new(vehicle.axles.len()),
+            wear_samples: vec![WearSample::default(); n_wheels],
+            status: Status::Running,
+            simulated_s: 0.0,
+            plant,
+        };
+        sim.sample_driver();
+        Ok(sim)
+    }
+
+    /// Advances one controller period with the built-in driver and controller.
+    pub fn step(&mut self) -> &Status {
+        if self.status == Status::Running {
+            let m = self.measurements();
+            self.torques = self.drive.step(&m);
+            self.observe(&m);
+            self.run_period();
+        }
+        &self.status
+    }
+
+    /// Advances one controller period with the steering and/or the wheel torques supplied by
+    /// the caller ("bring your own controller"). The built-in controller still runs on the
+    /// same measurements, so that the reference and M_z channels stay recorded; its torques
+    /// are used only where `inputs` has none. Inputs that are not finite or of the wrong size
+    /// are refused before anything advances.
+    pub fn step_with(&mut self, inputs: &ExternalInputs) -> Result<&Status, InputError> {
+        if let Status::Ended(o) = &self.status {
+            return Err(InputError::Ended(o.clone()));
+        }
+        check_external(inputs, self.inputs.wheel_torque_nm.len())?;
+        if let Some(steer) = inputs.steer_rad {
+            self.driver_out.road_wheel_rad = steer;
+        }
+        let m = self.measurements();
+        self.torques = self.drive.step(&m);
+        self.observe(&m);
+        if let Some(t) = inputs.torques_nm {
+            self.torques.torque_nm[..t.len()].copy_from_slice(t);
+        }
+        self.run_period_with_steer(inputs.steer_rad);
+        Ok(&self.status)
+    }
+
+    /// Steps until scenario time `t_s` \[s\] is reached or the run ends (a communication
+    /// point of a co-simulation).
+    pub fn advance_to(&mut self, t_s: f64) -> &Status {
+        while self.status == Status::Running && self.time_s() < t_s - 0.5 * self.rates.dt {
+            self.step();
+        }
+        &self.status
+    }
+
+    /// Where the run stands.
+    pub fn status(&self) -> &Status {
+        &self.status
+    }
+
+    /// Scenario time of the current instant \[s\].
+    pub fn time_s(&self) -> f64 {
+        self.tick as f64 * self.rates.dt
+    }
+
+    /// The controller period: the time one [`Simulation::step`] advances \[s\].
+    pub fn period_s(&self) -> f64 {
+        self.rates.controller as f64 * self.rates.dt
+    }
+
+    /// Number of wheels.
+    pub fn wheel_count(&self) -> usize {
+        self.inputs.wheel_torque_nm.len()
+    }
+
+    /// What the controller measures at the current instant: the plant's outputs, the
+    /// delivered first-axle angle and the driver's drive-force demand.
+    pub fn measurements(&self) -> Measurements {
+        // The ECU measures the angle the actuator has delivered, not the driver's command
+        // (SPEC §7): the feed-forward and the reference model must not run ahead of the
+        // wheels by the actuator's lag.
+        measurements(
+            self.plant.outputs(),
+            self.plant.state().steer_rad,
+            self.driver_out.drive_force_n,
+        )
+    }
+
+    /// The signals of the current instant (the controller's as of its last sample).
+    pub fn signals(&self) -> Signals<'_> {
+        let o = self.plant.outputs();
+        Signals {
+            t_s: self.time_s(),
+            body: &o.body,
+            wheels: &o.wheels,
+            delta1_command_rad: self.driver_out.road_wheel_rad,
+            delta1_delivered_rad: self.plant.state().steer_rad,
+            control: self.control,
+            lateral_error_m: self.driver_out.lateral_error_m,
+            drive_force_demand_n: self.driver_out.drive_force_n,
+        }
+    }
+
+    /// The wheel torques commanded for the last period \[N·m\].
+    pub fn torques_nm(&self) -> &[f64] {
+        self.torques.as_slice()
+    }
+
+    /// The plant (read-only): its full outputs and state.
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    /// The time series recorded so far.
+    pub fn timeseries(&self) -> &TimeSeries {
+        &self.series
+    }
+
+    /// Which drive controls the wheels.
+    pub fn controller_kind(&self) -> ControllerKind {
+        self.kind
+    }
+
+    /// Ends the run (at whatever time it stands) and computes its summary and tire wear.
+    pub fn finish(self) -> RunResult {
+        let outcome = match self.status {
+            Status::Ended(o) => o,
+            Status::Running => Outcome::Completed,
+        };
+        let wear = self.wear.reports(&WearParams::belted(self.rated_load_n));
+        let summary = summarize(
+            &self.scenario,
+            &self.vehicle_name,
+            self.kind,
+            outcome,
+            self.simulated_s,
+            &self.series,
+            &wear,
+            &self.driver,
+        );
+        RunResult {
+            summary,
+            timeseries: self.series,
+            wear,
+        }
+    }
+
+    /// Fraction of the scenario's duration simulated (0 to 1).
+    pub fn progress(&self) -> f64 {
+        self.tick as f64 / self.rates.steps.max(1) as f64
+    }
+
+    fn observe(&mut self, m: &Measurements) {
+        let report = match (&self.drive, self.observer.as_mut()) {
+            (_, Some(obs)) => {
+                obs.step(m);
+                Some(*obs.last_step())
+            }
+            (d, None) => d.last_step().copied(),
+        };
+        if let Some(r) = report {
+            let edrive = self.kind == ControllerKind::Edrive;
+            let only_edrive = |x: f64| if edrive { x } else { 0.0 };
+            self.control = ControlSignals {
+                beta_ref_rad: r.upper.beta_d_rad,
+                yaw_rate_ref_radps: r.upper.r_d_rad_s,
+                mz_nm: only_edrive(r.m_z_nm),
+                mz_ff_nm: only_edrive(r.m_ff_nm()),
+                mz_fb_nm: only_edrive(r.m_fb_nm()),
+                weight_a: r.weight_a(),
+            };
+        }
+    }
+
+    fn run_period(&mut self) {
+        self.run_period_with_steer(None);
+    }
+
+    /// Records and checks the current tick, steps the plant, then does the same for the
+    /// ticks up to the next controller sample, where it stops with the driver sampled.
+    fn run_period_with_steer(&mut self, steer: Option<f64>) {
+        loop {
+            if !self.record_and_check() {
+                return;
+            }
+            if self.tick == self.rates.steps {
+                self.status = Status::Ended(Outcome::Completed);
+                return;
+            }
+            if !self.advance_plant() {
+                return;
+            }
+            self.tick += 1;
+            self.sample_driver();
+            if let Some(s) = steer {
+                self.driver_out.road_wheel_rad = s;
+            }
+            if self.tick % self.rates.controller == 0 {
+                return;
+            }
+        }
+    }
+
+    fn sample_driver(&mut self) {
+        if self.tick % self.rates.driver != 0 {
+            return;
+        }
+        let b = &self.plant.outputs().body;
+        self.driver_out = self.driver.step(
+            self.rates.dt * self.rates.driver as f64,
+            &DriverInputs {
+                t_s: self.time_s(),
+                x_m: b.cg_position_m[0],
+                y_m: b.cg_position_m[1],
+                psi_rad: b.yaw_rad,
+                u_mps: b.u_mps,
+                yaw_rate_radps: b.r_radps,
+                v_mps: b.v_mps,
+            },
+        );
+    }
+
+    /// Records the current tick if due and checks its state; `false` if the run ended.
+    fn record_and_check(&mut self) -> bool {
+        let t = self.time_s();
+        if self.tick % self.rates.output == 0 {
+            let mut row = Vec::with_capacity(self.series.columns.len());
+            self.signals().write_row(&mut row);
+            self.series.rows.push(row);
+        }
+        self.simulated_s = t;
+        match self.failure(t) {
+            Some(outcome) => {
+                self.status = Status::Ended(outcome);
+                false
+            }
+            None => true,
+        }
+    }
+
+    fn failure(&self, t: f64) -> Option<Outcome> {
+        let b = &self.plant.outputs().body;
+        let lateral_error = self.driver_out.lateral_error_m;
+        let failed = |kind, reason| {
+            Some(Outcome::Failed {
+                kind,
+                time_s: t,
+                reason,
+            })
+        };
+        // A state that is non-finite or beyond anything a vehicle does is a numerical
+        // failure, checked before the spin test so that a blow-up is never reported as a spin.
+        if let Some(reason) = implausible_state(b, lateral_error) {
+            return failed(FailureKind::NonFinite, reason);
+        }
+        if judges_sideslip(b.u_mps, b.v_mps) && b.beta_rad.abs() > SPIN_SIDESLIP_RAD {
+            let reason = format!("the vehicle spun: |β| = {:.2} rad", b.beta_rad.abs());
+            return failed(FailureKind::Spin, reason);
+        }
+        // Only a path-following run has a course to leave; an open-loop step steer turns away
+        // from its start line by design.
+        if self.follows_path && lateral_error.abs() > COURSE_LIMIT_M {
+            let reason = format!("the vehicle left the course: {lateral_error:.1} m from the path");
+            return failed(FailureKind::LeftCourse, reason);
+        }
+        None
+    }
+
+    /// Steps the plant with the held inputs and feeds the wear integrals; `false` if the
+    /// plant refused (a non-finite state).
+    fn advance_plant(&mut self) -> bool {
+        let n = self.inputs.wheel_torque_nm.len();
+        self.inputs.steer_rad = self.driver_out.road_wheel_rad;
+        self.inputs
+            .wheel_torque_nm
+            .copy_from_slice(&self.torques.torque_nm[..n]);
+        if let Err(e) = self.plant.step(&self.inputs) {
+            self.status = Status::Ended(Outcome::Failed {
+                kind: FailureKind::NonFinite,
+                time_s: self.plant.time_s() - self.t0,
+                reason: e.to_string(),
+            });
+            return false;
+        }
+        for (s, w) in self
+            .wear_samples
+            .iter_mut()
+            .zip(&self.plant.outputs().wheels)
+        {
+            *s = WearSample {
+                fx_n: w.fx_n,
+                fy_n: w.fy_n,
+                vsx_mps: w.slip_velocity_x_mps,
+                vsy_mps: w.slip_velocity_y_mps,
+                fz_n: w.fz_n,
+                kappa: w.kappa,
+                alpha_rad: w.alpha_rad,
+                vx_mps: w.vx_mps,
+            };
+        }
+        self.wear.add(self.rates.dt, &self.wear_samples);
+        true
+    }
+}
+
+fn check_external(inputs: &ExternalInputs, wheels: usize) -> Result<(), InputError> {
+    if let Some(s) = inputs.steer_rad {
+        if !s.is_finite() {
+            return Err(InputError::SteerNotFinite(s));
+        }
+    }
+    if let Some(t) = inputs.torques_nm {
+        if t.len() != wheels {
+            return Err(InputError::TorqueCount {
+                given: t.len(),
+                wheels,
+            });
+        }
+        if let Some((wheel, &value)) = t.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(InputError::TorqueNotFinite { wheel, value });
+        }
+    }
+    Ok(())
+}
+
+fn measurements(o: &PlantOutputs, delta1: f64, demand: f64) -> Measurements {
+    let mut m = Measurements::new(o.wheels.len());
+    m.speed_mps = o.body.u_mps;
+    m.sideslip_rad = o.body.beta_rad;
+    m.yaw_rate_rad_s = o.body.r_radps;
+    m.steer_rad = delta1;
+    m.drive_force_demand_n = demand;
+    for (w, pw) in m.wheels.iter_mut().zip(&o.wheels) {
+        w.steer_rad = pw.steer_rad;
+        w.normal_load_n = pw.fz_n;
+        w.lateral_force_n = pw.fy_n;
+        w.spin_rad_s = pw.omega_radps;
+        w.road_mu = pw.mu;
+    }
+    m
+}
+
+/// The drive controller, and for the M-drive the E-drive that observes the reference model.
+fn drive_controllers(
+    params: &ControllerParams,
+    kind: ControllerKind,
+) -> Result<(DriveController, Option<Controller>), RunError> {
+    let edrive = Controller::new(params).map_err(AssembleError::Controller)?;
+    Ok(match kind {
+        ControllerKind::Edrive => (DriveController::EDrive(edrive), None),
+        ControllerKind::Mdrive => (
+            DriveController::MDrive(MDrive::new(params).map_err(AssembleError::Controller)?),
+            Some(edrive),
+        ),
+    })
+}
+
+/// Sizes are bounded before any work (issue 17): the scenario reader enforces these for
+/// files, this guards scenarios built or edited in code.
+fn check_sizes(scenario: &Scenario) -> Result<(), RunError> {
+    let duration = scenario.duration_s;
+    if !(duration.is_finite() && duration > 0.0 && duration <= multiaxle_scenario::MAX_DURATION_S) {
+        return Err(RunError::Limit(format!(
+            "scenario `{}`: duration_s = {duration} s; it must be in (0, {}] s",
+            scenario.name,
+            multiaxle_scenario::MAX_DURATION_S
+        )));
+    }
+    let interval = scenario.output_interval_s;
+    if !(interval > 0.0 && duration / interval <= multiaxle_scenario::MAX_OUTPUT_ROWS as f64) {
+        return Err(RunError::Limit(format!(
+            "scenario `{}`: output_interval_s = {interval} s gives more than {} rows",
+            scenario.name,
+            multiaxle_scenario::MAX_OUTPUT_ROWS
+        )));
+    }
+    Ok(())
+}
+
+/// The plant's parameters, with the step override checked against the vehicle's fastest mode.
+fn plant_params(vehicle: &Vehicle, options: &RunOptions) -> Result<PlantParams, RunError> {
+    let mut params = PlantParams::from_vehicle(vehicle);
+    if let Some(h) = options.plant_step_s {
+        if !(h.is_finite() && h >= MIN_PLANT_STEP_S) {
+            return Err(RunError::PlantStep(format!(
+                "{h} s is below the smallest plant step {MIN_PLANT_STEP_S} s"
+            )));
+        }
+        params.integration.step_s = h;
+    }
+    let h = params.integration.step_s;
+    let fastest = vehicle.fastest_mode();
+    let ratio = fastest.rate_per_s * h;
+    if ratio.is_nan() || ratio > multiaxle_vehicle::MAX_RATE_TIMES_STEP {
+        return Err(RunError::PlantStep(format!(
+            "{h} s is too coarse for vehicle `{}`: its {} has |λ| = {:.0} rad/s and |λ|·h = {:.2} > {}",
+            vehicle.name(),
+            fastest.mode,
+            fastest.rate_per_s,
+            ratio,
+            multiaxle_vehicle::MAX_RATE_TIMES_STEP
+        )));
+    }
+    Ok(params)
+}
+
+/// The tick periods; the plant step must divide the driver's and the controller's periods.
+fn rates(scenario: &Scenario, params: &ControllerParams, dt: f64) -> Result<Rates, RunError> {
+    let controller = ((params.sample_time_s / dt).round() as usize).max(1);
+    let driver = ((DRIVER_SAMPLE_S / dt).round() as usize).max(1);
+    for (what, period, every) in [
+        ("controller sample time", params.sample_time_s, controller),
+        ("driver sample time", DRIVER_SAMPLE_S, driver),
+    ] {
+        if (every as f64 * dt - period).abs() > 1e-9 * period {
+            return Err(RunError::PlantStep(format!(
+                "{dt} s does not divide the {what} {period} s"
+            )));
+        }
+    }
+    Ok(Rates {
+        dt,
+        controller,
+        driver,
+        output: ((scenario.output_interval_s / dt).round() as usize).max(1),
+        steps: (scenario.duration_s / dt).round() as usize,
+    })
+}
+
+/// The scenario's driver, with its model of the vehicle, and the speed-trace override.
+fn build_driver(
+    scenario: &Scenario,
+    vehicle: &Vehicle,
+    drive: &DriveController,
+    options: &RunOptions,
+    dt: f64,
+) -> Result<Driver, RunError> {
+    let yaw_feedforward = match drive {
+        DriveController::EDrive(c) => Some(yaw_feedforward(c).ok_or_else(|| {
+            RunError::Driver(
+                "the E-drive's feed-forward gain G_ff is not finite at some speed up to \
+                 70 m/s, so no driver model of the controlled vehicle can be made"
+                    .into(),
+            )
+        })?),
+        DriveController::MDrive(_) => None,
+    };
+    let u0 = scenario.initial_speed_mps;
+    let lin = vehicle.linear();
+    let angle_at_0_3g = lin
+        .state_space(u0.max(1.0))
+        .and_then(|ss| {
+            angle_for_lateral_accel_rad(
+                0.3 * vehicle.spec.gravity_mps2,
+                u0.max(1.0),
+                ss.yaw_gain(0.0),
+            )
+        })
+        .map(f64::abs);
+    let ctx = DriverContext {
+        linear: lin,
+        steering_lag_s: vehicle.spec.steering.actuator_time_constant_s,
+        mass_kg: vehicle.total_mass_kg,
+        wheelbase_m: vehicle.wheelbase_to_reference_m(),
+        max_road_wheel_rad: vehicle.spec.steering.max_angle_deg.to_radians(),
+        min_step_s: dt,
+        angle_at_0_3g_rad: angle_at_0_3g,
+        yaw_feedforward,
+    };
+    let mut driver = scenario
+        .build_driver(&ctx)
+        .map_err(|e| RunError::Driver(e.to_string()))?;
+    if let Some(trace) = &options.speed_trace {
+        let table =
+            TimeTable::new(trace).map_err(|e| RunError::Driver(format!("speed trace: {e}")))?;
+        let mode = SpeedMode::Trace {
+            speed: table,
+            feedforward_mass_kg: Some(vehicle.total_mass_kg),
+        };
+        driver.speed = SpeedController::new(mode, SpeedParams::for_mass(vehicle.total_mass_kg))
+            .map_err(|e| RunError::Driver(e.to_string()))?;
+    }
+    Ok(driver)
+}
+
+/// The drive force that holds speed `u0` \[m/s\] against drag and rolling resistance \[N\]: the
+/// run starts with it, so the paper's "pedal held" procedure does not start from a standstill
+/// pedal.
+fn holding_force_n(vehicle: &Vehicle, u0: f64) -> f64 {
+    let drag = 0.5 * vehicle.spec.aero.air_density_kg_m3 * vehicle.spec.aero.drag_area_m2 * u0 * u0;
+    let rolling: f64 = (0..vehicle.axles.len())
+        .map(|i| {
+            2.0 * vehicle.tire(i).properties().rolling_resistance
+                * vehicle.axles[i].static_wheel_load_n
+        })
+        .sum();
+    drag + rolling
+}
+
+/// The E-drive's feed-forward yaw moment per unit first-axle angle against speed, as the
+/// controller applies it (G_ff of eqs. (9), (12), (13), faded to zero at standstill like
+/// M_z), up to the driver's highest design speed: what a driver whose model is the
+/// controller's reference model expects it to add. `None` if a gain is not finite.
+fn yaw_feedforward(c: &Controller) -> Option<YawFeedForward> {
+    let u_min = c.upper().params().min_speed_mps;
+    YawFeedForward::sample(MAX_DESIGN_SPEED_MPS, MAX_FEEDFORWARD_POINTS, |u| {
+        let fade = (u / u_min).clamp(0.0, 1.0);
+        c.gains_at(u.max(u_min))
+            .map_or(f64::NAN, |g| fade * g.feed_forward.g_ff)
+    })
+}
