@@ -100,8 +100,8 @@ pub fn simulate(
                 m.summary.max_yaw_rate_error_radps,
                 e.summary.max_abs_sideslip_rad,
                 m.summary.max_abs_sideslip_rad,
-                e.summary.max_lateral_error_m,
-                m.summary.max_lateral_error_m,
+                e.summary.max_lateral_error_m.unwrap_or(f64::NAN),
+                m.summary.max_lateral_error_m.unwrap_or(f64::NAN),
                 if c.edrive_better { "better on every count" } else { "NOT better on every count (see summary.json)" }
             );
             serde_json::json!({ "edrive": e.summary, "mdrive": m.summary, "comparison": c })

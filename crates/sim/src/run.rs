@@ -228,10 +228,13 @@ pub struct Summary {
     pub max_sideslip_error_rad: f64,
     /// RMS of β − β_ref \[rad\].
     pub rms_sideslip_error_rad: f64,
-    /// Max |lateral distance from the reference path| \[m\].
-    pub max_lateral_error_m: f64,
-    /// RMS lateral path error \[m\].
-    pub rms_lateral_error_m: f64,
+    /// Max |lateral distance from the reference path| \[m\]; `None` (omitted from
+    /// `summary.json`) for a maneuver without a path to follow (open-loop steering).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_lateral_error_m: Option<f64>,
+    /// RMS lateral path error \[m\]; `None` without a path.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rms_lateral_error_m: Option<f64>,
     /// Cones hit (ISO 3888-1 course), as cone indices.
     pub cones_hit: Vec<usize>,
     /// Lowest speed after the start \[m/s\].
@@ -367,6 +370,7 @@ pub(crate) fn summarize(
             .collect()
     };
     let (beta, beta_ref) = (keep(&beta), keep(&beta_ref));
+    let has_path = scenario.is_closed_loop_steering();
     let yaw_err = error_stats(&r, &r_ref);
     let beta_err = error_stats(&beta, &beta_ref);
     let cones_hit = match &scenario.maneuver {
@@ -393,21 +397,24 @@ pub(crate) fn summarize(
         multiaxle_scenario::Steering::OpenLoop { program, .. } => Some(program.clone()),
         _ => None,
     };
-    let step_response = match (&scenario.maneuver, &program) {
-        (Maneuver::StepSteer { .. }, Some(p)) => {
-            let steady_from = p.completion_time_s().unwrap_or(0.0)
-                + 0.6 * (scenario.duration_s - p.completion_time_s().unwrap_or(0.0));
-            iso7401_step(&t, &delta, &r, steady_from)
-                .ok()
-                .map(|m| StepSummary {
-                    response_time_s: m.response_time_s,
-                    peak_response_time_s: m.peak_response_time_s,
-                    overshoot_pct: m.overshoot_pct,
-                    steady_yaw_gain_per_s: m.steady_gain,
-                })
-        }
-        _ => None,
+    // ISO 7401 metrics for any open-loop steering that ends in a held angle: a step steer's
+    // input is complete at the end of its ramp; a table's when it last moves.
+    let completion = match (&scenario.maneuver, &program) {
+        (Maneuver::SineWithDwell { .. }, _) | (_, None) => None,
+        (Maneuver::StepSteer { .. }, Some(p)) => Some(p.completion_time_s().unwrap_or(0.0)),
+        (_, Some(_)) => held_from_s(&t, &delta),
     };
+    let step_response = completion.and_then(|c| {
+        let steady_from = c + 0.6 * (scenario.duration_s - c);
+        iso7401_step(&t, &delta, &r, steady_from)
+            .ok()
+            .map(|m| StepSummary {
+                response_time_s: m.response_time_s,
+                peak_response_time_s: m.peak_response_time_s,
+                overshoot_pct: m.overshoot_pct,
+                steady_yaw_gain_per_s: m.steady_gain,
+            })
+    });
     let sine_with_dwell = match (&scenario.maneuver, &program) {
         (Maneuver::SineWithDwell { .. }, Some(p)) => p
             .completion_time_s()
@@ -430,8 +437,8 @@ pub(crate) fn summarize(
         max_abs_sideslip_rad: max_abs(&beta),
         max_sideslip_error_rad: beta_err.max_abs,
         rms_sideslip_error_rad: beta_err.rms,
-        max_lateral_error_m: max_abs(&lat),
-        rms_lateral_error_m: rms(&lat),
+        max_lateral_error_m: has_path.then(|| max_abs(&lat)),
+        rms_lateral_error_m: has_path.then(|| rms(&lat)),
         cones_hit,
         min_speed_mps: u.iter().copied().fold(f64::INFINITY, f64::min),
         max_speed_mps: u.iter().copied().fold(f64::NEG_INFINITY, f64::max),
@@ -452,10 +459,12 @@ pub struct Comparison {
     pub smaller_rms_yaw_rate_error: bool,
     /// E-drive max |β| below the M-drive's.
     pub smaller_max_sideslip: bool,
-    /// E-drive max lateral path error below the M-drive's.
-    pub smaller_max_lateral_error: bool,
-    /// E-drive RMS lateral path error below the M-drive's.
-    pub smaller_rms_lateral_error: bool,
+    /// E-drive max lateral path error below the M-drive's; `None` without a path.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub smaller_max_lateral_error: Option<bool>,
+    /// E-drive RMS lateral path error below the M-drive's; `None` without a path.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub smaller_rms_lateral_error: Option<bool>,
     /// The E-drive run completed, and either the M-drive run did not (it spun or left the
     /// course) or the E-drive's max and RMS yaw-rate error, max |β| and max and RMS lateral
     /// error are all smaller.
@@ -469,8 +478,8 @@ impl Comparison {
             smaller_max_yaw_rate_error: e.max_yaw_rate_error_radps < m.max_yaw_rate_error_radps,
             smaller_rms_yaw_rate_error: e.rms_yaw_rate_error_radps < m.rms_yaw_rate_error_radps,
             smaller_max_sideslip: e.max_abs_sideslip_rad < m.max_abs_sideslip_rad,
-            smaller_max_lateral_error: e.max_lateral_error_m < m.max_lateral_error_m,
-            smaller_rms_lateral_error: e.rms_lateral_error_m < m.rms_lateral_error_m,
+            smaller_max_lateral_error: less(e.max_lateral_error_m, m.max_lateral_error_m),
+            smaller_rms_lateral_error: less(e.rms_lateral_error_m, m.rms_lateral_error_m),
             edrive_better: false,
         };
         // An E-drive run that completes where the M-drive spun or left the course is better
@@ -480,13 +489,37 @@ impl Comparison {
         let smaller = c.smaller_max_yaw_rate_error
             && c.smaller_rms_yaw_rate_error
             && c.smaller_max_sideslip
-            && c.smaller_max_lateral_error
-            && c.smaller_rms_lateral_error;
+            && c.smaller_max_lateral_error.unwrap_or(true)
+            && c.smaller_rms_lateral_error.unwrap_or(true);
         Self {
             edrive_better: e_done && (!m_done || smaller),
             ..c
         }
     }
+}
+
+/// Time \[s\] from which a recorded steering input `delta` \[rad\] stays within 1 % of its
+/// final, non-zero value, if it does so for at least the last [`MIN_HELD_S`]: the "completion of steer" of a step given as a table. `None` for an input that ends
+/// at zero or keeps moving (no step to measure a response to).
+fn held_from_s(t: &[f64], delta: &[f64]) -> Option<f64> {
+    let (&last_t, &last) = (t.last()?, delta.last()?);
+    let band = 0.01 * last.abs();
+    if last.is_nan() || last.abs() <= 1e-6 {
+        return None;
+    }
+    let moved = delta.iter().rposition(|d| (d - last).abs() > band);
+    let from = moved.map_or(t[0], |k| t[(k + 1).min(t.len() - 1)]);
+    let held = last_t - from;
+    (held >= MIN_HELD_S).then_some(from)
+}
+
+/// Shortest held steering for open-loop step metrics \[s\]: ISO 7401 judges the steady
+/// response over the last part of the hold.
+const MIN_HELD_S: f64 = 2.0;
+
+/// `a < b` when both runs have the value (a path metric); `None` otherwise.
+fn less(a: Option<f64>, b: Option<f64>) -> Option<bool> {
+    Some(a? < b?)
 }
 
 /// The paper's comparison: the E-drive run, then the M-drive run following the E-drive's

@@ -58,14 +58,14 @@ fn uncontrolled_vehicles_complete_the_dry_lane_change_like_a_competent_driver() 
         println!(
             "{name}: max lateral error {:.3} m (limit {max_error_m}), peak |a_y| {:.2} m/s² \
              ({:.2} of the path's {peak_path:.2}), max |δ₁| {:.2}° (limit {:.0}°)",
-            sm.max_lateral_error_m,
+            sm.max_lateral_error_m.unwrap(),
             sm.peak_lateral_accel_mps2,
             sm.peak_lateral_accel_mps2 / peak_path,
             delta.to_degrees(),
             limit.to_degrees()
         );
         assert_eq!(sm.outcome, Outcome::Completed, "{name}");
-        assert!(sm.max_lateral_error_m <= max_error_m, "{name}");
+        assert!(sm.max_lateral_error_m.unwrap() <= max_error_m, "{name}");
         assert!(delta <= limit, "{name}");
         assert!(sm.peak_lateral_accel_mps2 <= 1.3 * peak_path, "{name}");
         // The driver did steer through the maneuver (not a trivially passing straight run).
@@ -85,7 +85,7 @@ fn row(label: &str, r: &RunResult) -> String {
     };
     format!(
         "{label:<44} {outcome:<18} {:>7.3} {:>8.4} {:>8.4} {:>6.2}",
-        s.max_lateral_error_m,
+        s.max_lateral_error_m.unwrap_or(f64::NAN),
         s.max_abs_sideslip_rad,
         s.rms_yaw_rate_error_radps,
         s.peak_lateral_accel_mps2
@@ -112,7 +112,7 @@ fn report_tables() {
                 lines.push(row(&format!("{road} {law} {name} edrive"), &e));
                 lines.push(row(&format!("{road} {law} {name} mdrive(E speed)"), &m));
                 for r in [&e, &m] {
-                    assert!(r.summary.max_lateral_error_m.is_finite());
+                    assert!(r.summary.max_lateral_error_m.unwrap().is_finite());
                 }
             }
         }

@@ -165,14 +165,19 @@ fn closed_loop_lane_change_converges_in_the_plant_step() {
         100.0 * worst / offset,
         ea.max_yaw_rate_error_radps,
         eb.max_yaw_rate_error_radps,
-        ea.max_lateral_error_m,
-        eb.max_lateral_error_m
+        ea.max_lateral_error_m.unwrap(),
+        eb.max_lateral_error_m.unwrap()
     );
     assert!(offset > 2.0);
     assert!(worst < 1e-3 * offset);
     assert!(du < 1e-3 * 80.0 / 3.6);
     assert!(rel(ea.max_yaw_rate_error_radps, eb.max_yaw_rate_error_radps) < 1e-3);
-    assert!(rel(ea.max_lateral_error_m, eb.max_lateral_error_m) < 1e-3);
+    assert!(
+        rel(
+            ea.max_lateral_error_m.unwrap(),
+            eb.max_lateral_error_m.unwrap()
+        ) < 1e-3
+    );
     assert!(rel(ea.max_abs_sideslip_rad, eb.max_abs_sideslip_rad) < 1e-3);
 }
 

@@ -185,3 +185,61 @@ fn advance_to_stops_at_the_communication_point_and_the_run_ends_on_time() {
     assert_eq!(r.summary.simulated_s, sc.duration_s);
     assert_eq!(r.timeseries.rows.len(), 151);
 }
+
+#[test]
+fn an_open_loop_table_step_gets_the_step_metrics_and_no_path_metrics() {
+    // The same 3° ramp-and-hold given as a step steer and as an open-loop table: the ISO 7401
+    // metrics come from the recorded input either way, so they must agree; neither run has
+    // a path, so neither reports a lateral path error.
+    let dir = std::env::temp_dir().join(format!("multiaxle-ol-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let angle = 3f64.to_radians();
+    std::fs::write(
+        dir.join("step.csv"),
+        format!("t_s,delta1_rad\n0,0\n1.0,0\n1.2,{angle}\n6.0,{angle}\n"),
+    )
+    .unwrap();
+    let head = "duration_s = 6.0\ninitial_speed_kmh = 40.0\noutput_interval_s = 0.01\n\
+                [road]\nmu = 0.8\n[speed]\nmode = \"pedal_hold\"\nhold_at_t_s = 1.0\n";
+    let table = Scenario::from_source(
+        "table.toml",
+        &format!(
+            "name = \"table\"\n{head}[maneuver]\nkind = \"open_loop_steer\"\nfile = \"step.csv\"\n"
+        ),
+        &dir,
+    )
+    .unwrap();
+    let step = Scenario::from_source(
+        "step.toml",
+        &format!(
+            "name = \"step\"\n{head}[maneuver]\nkind = \"step_steer\"\nangle_deg = 3.0\n\
+             start_time_s = 1.0\nramp_time_s = 0.2\n"
+        ),
+        &dir,
+    )
+    .unwrap();
+    let v = Vehicle::builtin("paper-8x8").unwrap();
+    let a = run(&table, &v, ControllerKind::Edrive, &RunOptions::default()).unwrap();
+    let b = run(&step, &v, ControllerKind::Edrive, &RunOptions::default()).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    let (sa, sb) = (
+        a.summary.step_response.clone().expect("table step metrics"),
+        b.summary.step_response.clone().expect("step steer metrics"),
+    );
+    assert!(sa.steady_yaw_gain_per_s > 0.0);
+    let rel = |x: f64, y: f64| (x - y).abs() / y.abs().max(1e-12);
+    assert!(
+        rel(sa.steady_yaw_gain_per_s, sb.steady_yaw_gain_per_s) < 0.01,
+        "{sa:?} {sb:?}"
+    );
+    assert!(
+        (sa.response_time_s - sb.response_time_s).abs() < 0.02,
+        "{sa:?} {sb:?}"
+    );
+    for s in [&a.summary, &b.summary] {
+        assert_eq!(s.max_lateral_error_m, None);
+        assert_eq!(s.rms_lateral_error_m, None);
+    }
+    let json = serde_json::to_string(&a.summary).unwrap();
+    assert!(!json.contains("lateral_error"), "{json}");
+}

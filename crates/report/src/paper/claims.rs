@@ -365,8 +365,8 @@ pub fn dlc_numbers(e: &RunResult, m: &RunResult) -> Value {
             "max_yaw_rate_error_radps": r4(s.max_yaw_rate_error_radps),
             "rms_yaw_rate_error_radps": r4(s.rms_yaw_rate_error_radps),
             "max_abs_sideslip_deg": r4(s.max_abs_sideslip_rad.to_degrees()),
-            "max_lateral_error_m": r4(s.max_lateral_error_m),
-            "rms_lateral_error_m": r4(s.rms_lateral_error_m),
+            "max_lateral_error_m": s.max_lateral_error_m.map(r4),
+            "rms_lateral_error_m": s.rms_lateral_error_m.map(r4),
             "min_speed_kmh": r4(s.min_speed_mps * 3.6),
             "simulated_s": r4(s.simulated_s),
         })
@@ -389,8 +389,14 @@ pub fn counts_won(e: &RunResult, m: &RunResult) -> String {
         (c.smaller_max_yaw_rate_error, "max yaw-rate error"),
         (c.smaller_rms_yaw_rate_error, "RMS yaw-rate error"),
         (c.smaller_max_sideslip, "max |β|"),
-        (c.smaller_max_lateral_error, "max lateral error"),
-        (c.smaller_rms_lateral_error, "RMS lateral error"),
+        (
+            c.smaller_max_lateral_error == Some(true),
+            "max lateral error",
+        ),
+        (
+            c.smaller_rms_lateral_error == Some(true),
+            "RMS lateral error",
+        ),
     ]
     .iter()
     .filter_map(|(w, name)| w.then_some(*name))
@@ -407,7 +413,7 @@ pub fn counts_won(e: &RunResult, m: &RunResult) -> String {
 fn in_lane(r: &RunResult, half_width_m: Option<f64>) -> Option<bool> {
     half_width_m.map(|h| {
         r.summary.outcome == multiaxle_sim::run::Outcome::Completed
-            && r.summary.max_lateral_error_m <= h
+            && r.summary.max_lateral_error_m.is_some_and(|e| e <= h)
     })
 }
 
@@ -491,7 +497,7 @@ fn e5(ex: &Experiments) -> Claim {
              The verdict {} when the preview horizon moves ±30 %. One parameter at a time: {sens_text}.",
             s.0.max_yaw_rate_error_radps, s.1.max_yaw_rate_error_radps,
             s.0.max_abs_sideslip_rad.to_degrees(), s.1.max_abs_sideslip_rad.to_degrees(),
-            s.0.max_lateral_error_m, s.1.max_lateral_error_m,
+            s.0.max_lateral_error_m.unwrap_or(f64::NAN), s.1.max_lateral_error_m.unwrap_or(f64::NAN),
             lane.map_or("n/a".into(), |h| format!("{h:.2} m")),
             outcome_text(&s.0.outcome), outcome_text(&s.1.outcome),
             counts_won(&d.edrive, &d.mdrive),

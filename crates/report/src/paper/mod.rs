@@ -550,8 +550,8 @@ fn fig11_section(ex: &Experiments, w: &mut Writer) -> Result<Section, OutputErro
                 f3(s.max_yaw_rate_error_radps),
                 f3(s.rms_yaw_rate_error_radps),
                 f2(s.max_abs_sideslip_rad.to_degrees()),
-                f2(s.max_lateral_error_m),
-                f2(s.rms_lateral_error_m),
+                f2(s.max_lateral_error_m.unwrap_or(f64::NAN)),
+                f2(s.rms_lateral_error_m.unwrap_or(f64::NAN)),
                 f2(s.min_speed_mps * 3.6),
                 if label == "E-drive" {
                     if better { "yes" } else { "no" }.into()
@@ -572,8 +572,8 @@ fn fig11_section(ex: &Experiments, w: &mut Writer) -> Result<Section, OutputErro
                 s.max_yaw_rate_error_radps,
                 s.rms_yaw_rate_error_radps,
                 s.max_abs_sideslip_rad.to_degrees(),
-                s.max_lateral_error_m,
-                s.rms_lateral_error_m,
+                s.max_lateral_error_m.unwrap_or(f64::NAN),
+                s.rms_lateral_error_m.unwrap_or(f64::NAN),
                 s.min_speed_mps * 3.6,
                 better
             );
