@@ -57,6 +57,7 @@
 #![warn(missing_docs)]
 
 pub mod driver;
+pub mod faults;
 mod linalg;
 pub mod metrics;
 pub mod optimal;
@@ -69,6 +70,7 @@ pub use driver::{
     Driver, DriverError, DriverInputs, DriverOutput, HoldRule, PreviewDriver, SpeedController,
     SpeedMode, SpeedOutput, SpeedParams, SteerProgram, Steering, SteeringOutput, SteeringParams,
 };
+pub use faults::{FaultEvent, FaultKind};
 pub use metrics::{fmvss126_yaw_ratios, iso7401_step, StepMetrics, YawRatios};
 pub use multiaxle_vehicle::FileError;
 pub use optimal::{

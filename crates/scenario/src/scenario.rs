@@ -159,6 +159,8 @@ struct ScenarioFile {
     #[serde(default)]
     driver: DriverFile,
     maneuver: toml::Table,
+    #[serde(default)]
+    faults: Vec<crate::faults::FaultFile>,
 }
 
 #[derive(Deserialize)]
@@ -576,6 +578,8 @@ pub struct Scenario {
     pub max_angle_overridden: bool,
     /// The maneuver.
     pub maneuver: Maneuver,
+    /// Motor faults, in file order (`[[faults]]`, see [`crate::faults`]).
+    pub faults: Vec<crate::faults::FaultEvent>,
 }
 
 type Fe = FileError;
@@ -712,8 +716,10 @@ impl Scenario {
             road.min_mu(),
             &err,
         )?;
+        let faults = crate::faults::check(&f.faults, duration_s, &err)?;
         Ok(Self {
             file: file.to_string(),
+            faults,
             name: f.name,
             description: f.description,
             duration_s,
