@@ -3,11 +3,13 @@
 
 use multiaxle_core::{LinearVehicle, MAX_WHEELS};
 
-use crate::lower::{
-    self, Allocation, AllocationInput, InitialDistribution, Instability, MotorEnvelope,
-    SafetyParams, SlipControlParams, SlipPid,
+use crate::allocation::{
+    Allocation, AllocationInput, AllocationOutput, AllocationReport, AllocationState, MotorHealth,
 };
-use crate::upper::{GainsRow, UpperLevel, UpperOutput, UpperParams};
+use crate::lower::{
+    self, InitialDistribution, Instability, MotorEnvelope, SafetyParams, SlipControlParams, SlipPid,
+};
+use crate::upper::{GainsRow, ReferenceModel, UpperLevel, UpperOutput, UpperParams};
 use crate::ConfigError;
 
 /// Road friction assumed when sizing defaults (Bryson's M_max, the G_ff1 guard) \[–\].
@@ -26,8 +28,10 @@ pub struct WheelParams {
     pub rolling_radius_m: f64,
     /// Static vertical load \[N\] (sizes the defaults; the step uses the measured load).
     pub static_load_n: f64,
-    /// The wheel's motor and reducer.
-    pub motor: MotorEnvelope,
+    /// The wheel's motor and reducer; `None` for an undriven (free-rolling) wheel, which then
+    /// always gets zero torque while the driven wheels share the drive force and the yaw
+    /// moment.
+    pub motor: Option<MotorEnvelope>,
 }
 
 /// Plausibility limits on measurements; anything outside (or non-finite) is a fault.
@@ -109,8 +113,11 @@ pub struct ControllerParams {
     pub slip: SlipControlParams,
     /// How the driver's demand is shared before the yaw adjustment.
     pub initial_distribution: InitialDistribution,
-    /// The yaw-moment allocation strategy.
+    /// The allocation strategy: the paper's rules or the optimal (WLS) allocation.
     pub allocation: Allocation,
+    /// The target the feedback tracks: the paper's reference model or its friction-limited
+    /// form.
+    pub reference: ReferenceModel,
     /// How |M_z| is capped: Σ_j |λ_j| F_j with the per-wheel force F_j of this rule
     /// (SPEC §4; see [`YawMomentLimit`]).
     pub yaw_limit: YawMomentLimit,
@@ -164,10 +171,12 @@ impl YawMomentLimit {
     }
 }
 
-/// Σ μ_nom F_z,j |y_j| \[N·m\]: the yaw moment the wheels can make straight ahead at nominal μ.
+/// Σ μ_nom F_z,j |y_j| \[N·m\] over the driven wheels: the yaw moment they can make straight
+/// ahead at nominal μ.
 fn nominal_yaw_capacity(wheels: &[WheelParams]) -> f64 {
     wheels
         .iter()
+        .filter(|w| w.motor.is_some())
         .map(|w| NOMINAL_MU * w.static_load_n * w.y_m.abs())
         .sum()
 }
@@ -175,8 +184,9 @@ fn nominal_yaw_capacity(wheels: &[WheelParams]) -> f64 {
 impl ControllerParams {
     /// Parameters with every default: SPEC §4 fuzzy table; Bryson weights (β_max = 2°,
     /// r_max = 0.1 rad/s, M_max = Σ μ_nom F_z |y| with μ_nom = [`NOMINAL_MU`]); speeds 2–40 m/s;
-    /// default safety and slip constants; equal initial split; rule-based allocation; M_z capped
-    /// at what the motors and the tires can realise; limits from the total static load; 1 s demand decay in a fault.
+    /// default safety and slip constants; equal initial split; rule-based allocation; the
+    /// paper's reference model; M_z capped at what the motors and the tires can realise;
+    /// limits from the total static load; 1 s demand decay in a fault.
     /// Fails on a wheel count outside 2..=[`MAX_WHEELS`].
     pub fn new(
         vehicle: LinearVehicle,
@@ -200,6 +210,7 @@ impl ControllerParams {
             slip: SlipControlParams::default(),
             initial_distribution: InitialDistribution::Equal,
             allocation: Allocation::RuleBased,
+            reference: ReferenceModel::Paper,
             yaw_limit: YawMomentLimit::MotorAndGrip,
             limits: MeasurementLimits::for_load(total),
             fault_demand_decay_s: 1.0,
@@ -211,7 +222,8 @@ impl ControllerParams {
         self.wheels.get(..self.wheel_count).unwrap_or(&[])
     }
 
-    /// Σ μ_nom F_z,j |y_j| \[N·m\] of the static loads (the default Bryson M_max).
+    /// Σ μ_nom F_z,j |y_j| \[N·m\] of the static loads of the driven wheels (the default Bryson
+    /// M_max).
     pub fn nominal_yaw_moment_capacity_nm(&self) -> f64 {
         nominal_yaw_capacity(self.wheels())
     }
@@ -232,9 +244,12 @@ impl ControllerParams {
             if !ok {
                 return Err(ConfigError::Wheel(j));
             }
-            if !w.motor.is_valid() {
+            if w.motor.is_some_and(|m| !m.is_valid()) {
                 return Err(ConfigError::Motor(j));
             }
+        }
+        if self.wheels().iter().all(|w| w.motor.is_none()) {
+            return Err(ConfigError::NoDrivenWheel);
         }
         if !(self.sample_time_s > 0.0 && self.sample_time_s <= 1.0) {
             return Err(ConfigError::SampleTime);
@@ -259,6 +274,9 @@ pub struct WheelMeasurement {
     pub spin_rad_s: f64,
     /// Road friction estimate μ under the wheel \[–\].
     pub road_mu: f64,
+    /// The motor's health as the controller is told it (fault detection is not the
+    /// controller's job). Ignored for an undriven wheel.
+    pub motor: MotorHealth,
 }
 
 /// The controller's inputs at one sample.
@@ -281,7 +299,8 @@ pub struct Measurements {
 }
 
 impl Measurements {
-    /// All zero for `wheel_count` wheels, with road μ = 1 under every wheel.
+    /// All zero for `wheel_count` wheels, with road μ = 1 under every wheel and every motor
+    /// healthy.
     pub fn new(wheel_count: usize) -> Self {
         Self {
             speed_mps: 0.0,
@@ -296,6 +315,7 @@ impl Measurements {
                 lateral_force_n: 0.0,
                 spin_rad_s: 0.0,
                 road_mu: 1.0,
+                motor: MotorHealth::Healthy,
             }; MAX_WHEELS],
         }
     }
@@ -328,12 +348,18 @@ impl Faults {
     pub const WHEEL_SPIN: Faults = Faults(1 << 9);
     /// A road μ is bad.
     pub const WHEEL_MU: Faults = Faults(1 << 10);
+    /// A motor-health entry is bad (a non-finite stuck torque, a fraction outside \[0, 1\]).
+    pub const WHEEL_MOTOR: Faults = Faults(1 << 11);
     /// Status, not a fault: the safety reduction had no yaw-free split and was skipped.
     pub const SAFETY_SPLIT: Faults = Faults(1 << 16);
     /// Status: an internal value went non-finite and the torque was replaced by zero.
     pub const NON_FINITE: Faults = Faults(1 << 17);
-    /// Status: at least one wheel hit its motor envelope.
+    /// Status: at least one wheel hit its motor envelope (rule-based allocation), or the
+    /// demand was infeasible and the optimal allocation returned its least-squares answer.
     pub const SATURATED: Faults = Faults(1 << 18);
+    /// Status: the optimal allocation hit its iteration cap (its forces are still within
+    /// their bounds).
+    pub const ITERATION_LIMIT: Faults = Faults(1 << 19);
 
     /// No flag set.
     pub fn is_empty(self) -> bool {
@@ -384,12 +410,16 @@ pub struct WheelReport {
     pub delta_f_a_n: f64,
     /// Safety reduction ΔF_b,j \[N\].
     pub delta_f_b_n: f64,
-    /// Force limit F_lim,j from the motor envelope \[N\].
+    /// Force limit F_lim,j from the motor envelope, times the motor's availability \[N\].
     pub force_limit_n: f64,
     /// Torque limit \[N·m\].
     pub torque_limit_nm: f64,
-    /// F_x,j = F_x0 + ΔF_a − ΔF_b after the envelope clamp \[N\].
+    /// F_x,j = F_x0 + ΔF_a − ΔF_b after the envelope clamp (rules) or the WLS force \[N\].
     pub force_n: f64,
+    /// Lower end of the box the allocation held F_x,j in \[N\].
+    pub lower_bound_n: f64,
+    /// Upper end of that box \[N\].
+    pub upper_bound_n: f64,
     /// Controller slip ratio κ_j \[–\].
     pub slip: f64,
     /// Slip target \[–\].
@@ -419,6 +449,8 @@ pub struct StepReport {
     pub delta_f_b_n: f64,
     /// Σ ΔF_a,j \[N\] (the rule changes the total drive force, SPEC §5).
     pub sum_delta_f_a_n: f64,
+    /// The allocation stage's report (status, iterations, residuals).
+    pub allocation: AllocationReport,
     /// Flags of the step.
     pub faults: Faults,
     /// Number of wheels.
@@ -438,6 +470,7 @@ impl StepReport {
             f_x_max_n: 0.0,
             delta_f_b_n: 0.0,
             sum_delta_f_a_n: 0.0,
+            allocation: AllocationReport::default(),
             faults: Faults::default(),
             wheel_count: n,
             wheels: [WheelReport::default(); MAX_WHEELS],
@@ -455,6 +488,7 @@ impl StepReport {
         self.f_x_max_n = 0.0;
         self.delta_f_b_n = 0.0;
         self.sum_delta_f_a_n = 0.0;
+        self.allocation = AllocationReport::default();
         self.faults = faults;
     }
 
@@ -505,7 +539,67 @@ struct Wheel {
     x: f64,
     y: f64,
     radius: f64,
+    /// Whether the wheel has a motor (`motor` is then its envelope; otherwise unused).
+    driven: bool,
     motor: MotorEnvelope,
+}
+
+impl Wheel {
+    /// Placeholder for the unused entries n.. (never read in a step).
+    const UNUSED: Wheel = Wheel {
+        x: 0.0,
+        y: 0.0,
+        radius: 1.0,
+        driven: false,
+        motor: MotorEnvelope {
+            peak_torque_nm: 0.0,
+            base_speed_rad_s: 1.0,
+            max_speed_rad_s: 1.0,
+            reducer_ratio: 1.0,
+            reducer_efficiency: 1.0,
+        },
+    };
+
+    fn from_params(p: &WheelParams) -> Wheel {
+        Wheel {
+            x: p.x_m,
+            y: p.y_m,
+            radius: p.rolling_radius_m,
+            driven: p.motor.is_some(),
+            motor: p.motor.unwrap_or(Wheel::UNUSED.motor),
+        }
+    }
+
+    /// Largest wheel torque \[N·m\] of a healthy motor at spin ω \[rad/s\]; 0 if undriven.
+    fn torque_limit_nm(&self, spin_rad_s: f64) -> f64 {
+        if self.driven {
+            self.motor.wheel_torque_limit_nm(spin_rad_s)
+        } else {
+            0.0
+        }
+    }
+
+    /// (availability, commandable force limit \[N\], fixed force \[N\], fixed torque \[N·m\])
+    /// of the wheel with health `h` and healthy torque limit `t_lim` \[N·m\] (SPEC §5 limits,
+    /// scaled by the health): a stuck motor's torque is clamped to the envelope, as the plant
+    /// does.
+    fn health_limits(&self, h: MotorHealth, t_lim: f64) -> (f64, f64, f64, f64) {
+        if !self.driven {
+            return (0.0, 0.0, 0.0, 0.0);
+        }
+        let f_lim = t_lim / self.radius;
+        match h {
+            MotorHealth::Healthy => (1.0, f_lim, 0.0, 0.0),
+            MotorHealth::Stuck { torque_nm } if torque_nm.is_finite() => {
+                let t = torque_nm.clamp(-t_lim, t_lim);
+                (0.0, 0.0, t / self.radius, t)
+            }
+            _ => {
+                let a = h.availability();
+                (a, f_lim * a, 0.0, 0.0)
+            }
+        }
+    }
 }
 
 fn in_range(v: f64, max: f64) -> bool {
@@ -559,12 +653,14 @@ fn validate(m: &Measurements, n: usize, lim: &MeasurementLimits) -> Faults {
     );
     let (c_spin, c_mu) = (finite_cap(lim.max_spin_rad_s), finite_cap(lim.max_mu));
     let (mut steer, mut load, mut lateral, mut spin, mut mu) = (true, true, true, true, true);
+    let mut motor = true;
     for w in m.wheels.iter().take(n) {
         steer &= w.steer_rad.abs() <= c_steer;
         load &= (w.normal_load_n >= 0.0) & (w.normal_load_n <= c_load);
         lateral &= w.lateral_force_n.abs() <= c_lateral;
         spin &= w.spin_rad_s.abs() <= c_spin;
         mu &= (w.road_mu >= 0.0) & (w.road_mu <= c_mu);
+        motor &= w.motor.is_valid();
     }
     for (ok, flag) in [
         (steer, Faults::WHEEL_STEER),
@@ -572,6 +668,7 @@ fn validate(m: &Measurements, n: usize, lim: &MeasurementLimits) -> Faults {
         (lateral, Faults::WHEEL_LATERAL),
         (spin, Faults::WHEEL_SPIN),
         (mu, Faults::WHEEL_MU),
+        (motor, Faults::WHEEL_MOTOR),
     ] {
         if !ok {
             f.set(flag);
@@ -611,10 +708,11 @@ pub struct Controller {
     demand: DemandHold,
     report: StepReport,
     scratch: Scratch,
+    allocation: AllocationState,
 }
 
 /// Per-wheel working arrays of [`Controller::step`]. Kept in the controller so a step does not
-/// zero ten MAX_WHEELS-sized arrays on the stack; only entries 0..n are used, and each is
+/// zero MAX_WHEELS-sized arrays on the stack; only entries 0..n are used, and each is
 /// written before it is read in the same step, so stale values never leak into a result.
 #[derive(Clone, Copy, Debug)]
 struct Scratch {
@@ -624,10 +722,17 @@ struct Scratch {
     fz: [f64; MAX_WHEELS],
     mu: [f64; MAX_WHEELS],
     fy: [f64; MAX_WHEELS],
+    /// Hub speed along the wheel's heading \[m/s\].
+    vx: [f64; MAX_WHEELS],
+    /// Commandable force limit: envelope × availability \[N\].
     flim: [f64; MAX_WHEELS],
-    fx0: [f64; MAX_WHEELS],
-    dfa: [f64; MAX_WHEELS],
-    dfb: [f64; MAX_WHEELS],
+    /// Motor availability and its design value (1 driven, 0 undriven).
+    avail: [f64; MAX_WHEELS],
+    design: [f64; MAX_WHEELS],
+    /// Known force and torque of a stuck motor \[N, N·m\].
+    fixed: [f64; MAX_WHEELS],
+    fixed_torque: [f64; MAX_WHEELS],
+    out: AllocationOutput,
 }
 
 impl Scratch {
@@ -638,10 +743,13 @@ impl Scratch {
         fz: [0.0; MAX_WHEELS],
         mu: [0.0; MAX_WHEELS],
         fy: [0.0; MAX_WHEELS],
+        vx: [0.0; MAX_WHEELS],
         flim: [0.0; MAX_WHEELS],
-        fx0: [0.0; MAX_WHEELS],
-        dfa: [0.0; MAX_WHEELS],
-        dfb: [0.0; MAX_WHEELS],
+        avail: [0.0; MAX_WHEELS],
+        design: [0.0; MAX_WHEELS],
+        fixed: [0.0; MAX_WHEELS],
+        fixed_torque: [0.0; MAX_WHEELS],
+        out: AllocationOutput::ZERO,
     };
 }
 
@@ -656,21 +764,15 @@ impl Controller {
         if !params.slip.is_valid() {
             return Err(ConfigError::SlipControl);
         }
-        let upper = UpperLevel::new(params.vehicle, &params.upper)?;
+        if !params.allocation.is_valid() {
+            return Err(ConfigError::Allocation);
+        }
+        let mut upper = UpperLevel::new(params.vehicle, &params.upper)?;
+        upper.set_reference_model(params.reference)?;
         let n = params.wheel_count;
-        let mut wheels = [Wheel {
-            x: 0.0,
-            y: 0.0,
-            radius: 1.0,
-            motor: params.wheels[0].motor,
-        }; MAX_WHEELS];
+        let mut wheels = [Wheel::UNUSED; MAX_WHEELS];
         for (w, p) in wheels.iter_mut().zip(params.wheels()) {
-            *w = Wheel {
-                x: p.x_m,
-                y: p.y_m,
-                radius: p.rolling_radius_m,
-                motor: p.motor,
-            };
+            *w = Wheel::from_params(p);
         }
         Ok(Self {
             params: *params,
@@ -681,6 +783,7 @@ impl Controller {
             demand: DemandHold { last: 0.0 },
             report: StepReport::empty(n),
             scratch: Scratch::ZERO,
+            allocation: AllocationState::EMPTY,
         })
     }
 
@@ -723,6 +826,7 @@ impl Controller {
         }
         self.demand = DemandHold { last: 0.0 };
         self.report = StepReport::empty(self.n);
+        self.allocation.reset();
     }
 
     /// One controller step: measurements in, wheel torques out. Never panics; the torques are
@@ -748,43 +852,12 @@ impl Controller {
             pids,
             report: rep,
             scratch: s,
+            allocation: state,
             ..
         } = self;
         let nw = n.min(MAX_WHEELS);
         rep.faults = faults;
-
-        // Per-wheel inputs (SPEC §5): lever arms from the measured steering, loads, limits.
-        let mut yaw_cap = 0.0;
-        // (bits of δ, sin δ, cos δ) of the previous wheel: both wheels of an axle normally share
-        // δ, so sincos is reused when the bit pattern repeats (the same input gives the same
-        // output, so this is exact).
-        let mut last_angle: Option<(u64, f64, f64)> = None;
-        for j in 0..nw {
-            let (Some(w), Some(wm)) = (wheels.get(j), m.wheels.get(j)) else {
-                break;
-            };
-            let delta = wm.steer_rad;
-            let (sn, c) = match last_angle {
-                Some((bits, sn, c)) if bits == delta.to_bits() => (sn, c),
-                // Unsteered wheel: sin ±0 = ±0 and cos ±0 = 1 exactly, no call needed.
-                _ if delta == 0.0 => (delta, 1.0),
-                _ => libm::sincos(delta),
-            };
-            last_angle = Some((delta.to_bits(), sn, c));
-            s.sin_delta[j] = sn;
-            s.cos_delta[j] = c;
-            s.lambda[j] = lower::lever_arm(w.x, w.y, sn, c);
-            s.fz[j] = wm.normal_load_n;
-            s.mu[j] = wm.road_mu;
-            s.fy[j] = wm.lateral_force_n;
-            s.flim[j] = w.motor.wheel_torque_limit_nm(wm.spin_rad_s) / w.radius;
-            yaw_cap += s.lambda[j].abs()
-                * params
-                    .yaw_limit
-                    .wheel_force_n(s.flim[j], s.mu[j], s.fz[j], s.fy[j]);
-        }
-        let lambda = &s.lambda[..nw];
-        let fz = &s.fz[..nw];
+        let (yaw_cap, mu_mean) = wheel_inputs(params, wheels, m, s, nw);
 
         // Upper level (SPEC §4): M_z = M_ff + M_fb, capped.
         let up = upper.step(
@@ -792,6 +865,7 @@ impl Controller {
             m.sideslip_rad,
             m.yaw_rate_rad_s,
             m.steer_rad,
+            mu_mean,
             dt,
         );
         let request = up.m_ff_nm + up.m_fb_nm;
@@ -802,98 +876,46 @@ impl Controller {
         rep.m_z_limit_nm = cap;
         rep.m_z_nm = m_z;
 
-        // Lower level: F_x0, ΔF_a (23)–(25), ΔF_b (26)–(27).
-        lower::initial_distribution(params.initial_distribution, demand, fz, &mut s.fx0[..nw]);
-        params.allocation.distribute(
-            &AllocationInput {
-                yaw_moment_nm: m_z,
-                lever_arm_m: lambda,
-                normal_load_n: fz,
-                initial_force_n: &s.fx0[..nw],
-                force_limit_n: &s.flim[..nw],
-            },
-            &mut s.dfa[..nw],
-        );
+        // Lower level: the allocation stage (rules (23)–(27) or WLS) with ΔF_b = p F_x,max.
         let inst =
             params
                 .safety
                 .instability(m.speed_mps, up.beta_error_rad, up.yaw_rate_error_rad_s);
-        let fx_max = lower::longitudinal_capacity(&s.mu[..nw], fz, &s.fy[..nw]);
-        let want = inst.p * fx_max;
-        let applied = lower::safety_reduction(want, lambda, fz, &mut s.dfb[..nw]);
-        if want != 0.0 && applied == 0.0 {
-            rep.faults.set(Faults::SAFETY_SPLIT);
+        let fx_max = lower::longitudinal_capacity(&s.mu[..nw], &s.fz[..nw], &s.fy[..nw]);
+        let input = AllocationInput {
+            drive_force_n: demand,
+            safety_reduction_n: inst.p * fx_max,
+            yaw_moment_nm: m_z,
+            initial_distribution: params.initial_distribution,
+            lever_arm_m: &s.lambda[..nw],
+            normal_load_n: &s.fz[..nw],
+            lateral_force_n: &s.fy[..nw],
+            road_mu: &s.mu[..nw],
+            wheel_speed_mps: &s.vx[..nw],
+            motor_limit_n: &s.flim[..nw],
+            availability: &s.avail[..nw],
+            design_availability: &s.design[..nw],
+            fixed_force_n: &s.fixed[..nw],
+        };
+        let ar = params.allocation.allocate(&input, state, &mut s.out);
+        for (cond, flag) in [
+            (ar.safety_split_failed, Faults::SAFETY_SPLIT),
+            (ar.saturated, Faults::SATURATED),
+            (
+                ar.status == crate::AllocationStatus::IterationLimit,
+                Faults::ITERATION_LIMIT,
+            ),
+        ] {
+            if cond {
+                rep.faults.set(flag);
+            }
         }
         rep.instability = inst;
         rep.f_x_max_n = fx_max;
-        rep.delta_f_b_n = applied;
-        rep.sum_delta_f_a_n = s.dfa[..nw].iter().sum();
-
-        // Envelope clamp, slip PID, torque (SPEC §5 "Actuator limits", "Wheel-slip control").
-        let (u, r) = (m.speed_mps, m.yaw_rate_rad_s);
-        let v = u * libm::tan(m.sideslip_rad);
-        let slip_p = params.slip;
-        let mut out = [0.0; MAX_WHEELS];
-        for j in 0..nw {
-            let (Some(w), Some(wm), Some(pid), Some(o), Some(wr)) = (
-                wheels.get(j),
-                m.wheels.get(j),
-                pids.get_mut(j),
-                out.get_mut(j),
-                rep.wheels.get_mut(j),
-            ) else {
-                break;
-            };
-            let (fx0, dfa, dfb, flim) = (s.fx0[j], s.dfa[j], s.dfb[j], s.flim[j]);
-            let fx = fx0 + dfa - dfb;
-            let fx_cl = fx.clamp(-flim, flim);
-            if fx != fx_cl {
-                rep.faults.set(Faults::SATURATED);
-            }
-            let t_cmd = fx_cl * w.radius;
-            // Hub velocity in the wheel frame: body velocity plus r × position, rotated by δ_j.
-            let vx_body = u - r * w.y;
-            let vy_body = v + r * w.x;
-            let vx = vx_body * s.cos_delta[j] + vy_body * s.sin_delta[j];
-            let kappa = slip_p.slip(wm.spin_rad_s, w.radius, vx);
-            let target = slip_p.target(s.mu[j]);
-            let cut = if slip_p.enabled {
-                let dir = if t_cmd > 0.0 {
-                    1.0
-                } else if t_cmd < 0.0 {
-                    -1.0
-                } else {
-                    0.0
-                };
-                let excess = if dir == 0.0 {
-                    -target
-                } else {
-                    dir * kappa - target
-                };
-                pid.step(&slip_p, excess, dt)
-            } else {
-                0.0
-            };
-            let mut t = t_cmd * (1.0 - cut);
-            if !t.is_finite() {
-                t = 0.0;
-                rep.faults.set(Faults::NON_FINITE);
-            }
-            *o = t;
-            *wr = WheelReport {
-                lever_arm_m: s.lambda[j],
-                f_x0_n: fx0,
-                delta_f_a_n: dfa,
-                delta_f_b_n: dfb,
-                force_limit_n: flim,
-                torque_limit_nm: flim * w.radius,
-                force_n: fx_cl,
-                slip: kappa,
-                slip_target: target,
-                slip_cut: cut,
-                torque_nm: t,
-            };
-        }
+        rep.delta_f_b_n = ar.safety_reduction_n;
+        rep.sum_delta_f_a_n = ar.sum_delta_f_a_n;
+        rep.allocation = ar;
+        let out = wheel_outputs(params, wheels, pids, m, s, rep, nw);
         WheelTorques {
             count: n,
             torque_nm: out,
@@ -901,12 +923,15 @@ impl Controller {
         }
     }
 
-    /// Safe output: no yaw moment, no slip control, the demand split over the wheels and limited
-    /// by each motor's envelope at the fastest credible wheel speed (the same speed for every
-    /// wheel, so equal motors stay symmetric and add no yaw moment).
+    /// Safe output: no yaw moment, no slip control, the demand split over the commandable
+    /// wheels and limited by each motor's envelope (times its availability) at the fastest
+    /// credible wheel speed (the same speed for every wheel, so equal motors stay symmetric
+    /// and add no yaw moment); a stuck motor keeps its torque (within the envelope at its own
+    /// speed), an unusable health entry counts as a failed motor.
     fn safe_step(&mut self, m: &Measurements, faults: Faults, demand: f64) -> WheelTorques {
         let n = self.n;
         self.upper.reset();
+        self.allocation.reset();
         for p in self.pids.iter_mut() {
             p.reset();
         }
@@ -915,27 +940,42 @@ impl Controller {
         let rep = &mut self.report;
         rep.clear_totals(faults);
         let mut out = [0.0; MAX_WHEELS];
-        let share = demand / n as f64;
-        for ((w, o), wr) in self
+        let health = |j: usize| m.wheels.get(j).map_or(MotorHealth::Failed, |w| w.motor);
+        let usable = (0..n)
+            .filter(|&j| self.wheels[j].driven && health(j).availability() > 0.0)
+            .count();
+        let share = demand / usable.max(1) as f64;
+        for (j, ((w, o), wr)) in self
             .wheels
             .iter()
             .zip(out.iter_mut())
             .zip(rep.wheels.iter_mut())
             .take(n)
+            .enumerate()
         {
-            let tlim = w.motor.wheel_torque_limit_nm(omega_ref);
-            let flim = tlim / w.radius;
-            let fx = finite_or_zero(share.clamp(-flim, flim));
-            if fx != share {
+            let tlim = w.torque_limit_nm(omega_ref);
+            let (avail, flim, _, _) = w.health_limits(health(j), tlim);
+            // A stuck motor is not commanded: it delivers its torque within the envelope at
+            // its own speed, as the plant does (a non-finite speed reads as the maximum).
+            let own = m.wheels.get(j).map_or(f64::NAN, |wm| wm.spin_rad_s);
+            let (_, _, _, fixed_t) = w.health_limits(health(j), w.torque_limit_nm(own));
+            let fx = if avail > 0.0 {
+                finite_or_zero(share.clamp(-flim, flim))
+            } else {
+                0.0
+            };
+            if avail > 0.0 && fx != share {
                 rep.faults.set(Faults::SATURATED);
             }
-            let t = finite_or_zero(fx * w.radius);
+            let t = finite_or_zero(if avail > 0.0 { fx * w.radius } else { fixed_t });
             *o = t;
             *wr = WheelReport {
                 f_x0_n: share,
                 force_limit_n: flim,
-                torque_limit_nm: tlim,
+                torque_limit_nm: if avail > 0.0 { tlim * avail } else { 0.0 },
                 force_n: fx,
+                lower_bound_n: -flim,
+                upper_bound_n: flim,
                 torque_nm: t,
                 ..WheelReport::default()
             };
@@ -946,6 +986,150 @@ impl Controller {
             faults: rep.faults,
         }
     }
+}
+
+/// The per-wheel inputs of a step (SPEC §5): lever arms from the measured steering, loads,
+/// lateral forces, μ, hub speeds, the motor limits scaled by each motor's health. Returns the
+/// wheels' yaw-moment capacity Σ |λ_j| F_j \[N·m\] (`ControllerParams::yaw_limit`) and the
+/// load-weighted mean road μ \[–\].
+fn wheel_inputs(
+    params: &ControllerParams,
+    wheels: &[Wheel; MAX_WHEELS],
+    m: &Measurements,
+    s: &mut Scratch,
+    nw: usize,
+) -> (f64, f64) {
+    let mut yaw_cap = 0.0;
+    let (mut mu_fz, mut fz_sum, mut mu_sum) = (0.0, 0.0, 0.0);
+    let (u, r) = (m.speed_mps, m.yaw_rate_rad_s);
+    let v = u * libm::tan(m.sideslip_rad);
+    // (bits of δ, sin δ, cos δ) of the previous wheel: both wheels of an axle normally share
+    // δ, so sincos is reused when the bit pattern repeats (the same input gives the same
+    // output, so this is exact).
+    let mut last_angle: Option<(u64, f64, f64)> = None;
+    for j in 0..nw {
+        let (Some(w), Some(wm)) = (wheels.get(j), m.wheels.get(j)) else {
+            break;
+        };
+        let delta = wm.steer_rad;
+        let (sn, c) = match last_angle {
+            Some((bits, sn, c)) if bits == delta.to_bits() => (sn, c),
+            // Unsteered wheel: sin ±0 = ±0 and cos ±0 = 1 exactly, no call needed.
+            _ if delta == 0.0 => (delta, 1.0),
+            _ => libm::sincos(delta),
+        };
+        last_angle = Some((delta.to_bits(), sn, c));
+        s.sin_delta[j] = sn;
+        s.cos_delta[j] = c;
+        s.lambda[j] = lower::lever_arm(w.x, w.y, sn, c);
+        s.fz[j] = wm.normal_load_n;
+        s.mu[j] = wm.road_mu;
+        s.fy[j] = wm.lateral_force_n;
+        // Hub velocity in the wheel frame: body velocity plus r × position, rotated by δ_j.
+        let vx_body = u - r * w.y;
+        let vy_body = v + r * w.x;
+        s.vx[j] = vx_body * c + vy_body * sn;
+        let t_lim = w.torque_limit_nm(wm.spin_rad_s);
+        let (avail, flim, fixed, fixed_t) = w.health_limits(wm.motor, t_lim);
+        s.avail[j] = avail;
+        s.design[j] = if w.driven { 1.0 } else { 0.0 };
+        s.flim[j] = flim;
+        s.fixed[j] = fixed;
+        s.fixed_torque[j] = fixed_t;
+        yaw_cap += s.lambda[j].abs()
+            * params
+                .yaw_limit
+                .wheel_force_n(s.flim[j], s.mu[j], s.fz[j], s.fy[j]);
+        mu_fz += wm.road_mu * wm.normal_load_n;
+        fz_sum += wm.normal_load_n;
+        mu_sum += wm.road_mu;
+    }
+    let mu_mean = if fz_sum > 0.0 {
+        mu_fz / fz_sum
+    } else {
+        mu_sum / nw.max(1) as f64
+    };
+    (yaw_cap, mu_mean)
+}
+
+/// The wheel torques from the allocated forces (SPEC §5 "Actuator limits", "Wheel-slip
+/// control"): T = F r, cut by the slip PID on commandable wheels; an undriven or failed wheel
+/// gets 0 and a stuck one its known torque, without slip control (it cannot act). Fills the
+/// per-wheel report.
+fn wheel_outputs(
+    params: &ControllerParams,
+    wheels: &[Wheel; MAX_WHEELS],
+    pids: &mut [SlipPid; MAX_WHEELS],
+    m: &Measurements,
+    s: &Scratch,
+    rep: &mut StepReport,
+    nw: usize,
+) -> [f64; MAX_WHEELS] {
+    let dt = params.sample_time_s;
+    let slip_p = params.slip;
+    let mut out = [0.0; MAX_WHEELS];
+    for j in 0..nw {
+        let (Some(w), Some(wm), Some(pid), Some(o), Some(wr)) = (
+            wheels.get(j),
+            m.wheels.get(j),
+            pids.get_mut(j),
+            out.get_mut(j),
+            rep.wheels.get_mut(j),
+        ) else {
+            break;
+        };
+        let a = &s.out;
+        let fx_cl = a.force_n[j];
+        let flim = s.flim[j];
+        let commandable = s.avail[j] > 0.0;
+        let t_cmd = if commandable {
+            fx_cl * w.radius
+        } else {
+            s.fixed_torque[j]
+        };
+        let kappa = slip_p.slip(wm.spin_rad_s, w.radius, s.vx[j]);
+        let target = slip_p.target(s.mu[j]);
+        let cut = if slip_p.enabled && commandable {
+            let dir = if t_cmd > 0.0 {
+                1.0
+            } else if t_cmd < 0.0 {
+                -1.0
+            } else {
+                0.0
+            };
+            let excess = if dir == 0.0 {
+                -target
+            } else {
+                dir * kappa - target
+            };
+            pid.step(&slip_p, excess, dt)
+        } else {
+            pid.reset();
+            0.0
+        };
+        let mut t = t_cmd * (1.0 - cut);
+        if !t.is_finite() {
+            t = 0.0;
+            rep.faults.set(Faults::NON_FINITE);
+        }
+        *o = t;
+        *wr = WheelReport {
+            lever_arm_m: s.lambda[j],
+            f_x0_n: a.initial_n[j],
+            delta_f_a_n: a.yaw_adjustment_n[j],
+            delta_f_b_n: a.reduction_n[j],
+            force_limit_n: flim,
+            torque_limit_nm: flim * w.radius,
+            force_n: fx_cl,
+            lower_bound_n: a.bounds_n[j].0,
+            upper_bound_n: a.bounds_n[j].1,
+            slip: kappa,
+            slip_target: target,
+            slip_cut: cut,
+            torque_nm: t,
+        };
+    }
+    out
 }
 
 /// The largest credible |ω| among the wheels \[rad/s\]; NaN (the envelope's most conservative
@@ -964,12 +1148,16 @@ fn common_wheel_speed(m: &Measurements, n: usize, max: f64) -> f64 {
 }
 
 /// The M-drive baseline (SPEC §5, paper Section 5 case 1): a mechanical driveline splits the
-/// driver's demand evenly over all wheels; no yaw-moment control, no slip control. The equal
-/// torque is limited by the motor envelopes at the mean wheel speed (all wheels alike, so the
-/// split stays even) to keep the comparison with the E-drive at the same available power.
+/// driver's demand evenly over the driven wheels (undriven ones get nothing); no yaw-moment
+/// control, no slip control. The equal torque is limited by the motor envelopes at the mean
+/// wheel speed (all wheels alike, so the split stays even) to keep the comparison with the
+/// E-drive at the same available power. Motor health is ignored: a mechanical driveline has
+/// no per-wheel motors to redistribute (a fault the plant applies still acts).
 #[derive(Clone, Debug)]
 pub struct MDrive {
     n: usize,
+    /// Number of driven wheels (≥ 1).
+    driven: usize,
     wheels: [Wheel; MAX_WHEELS],
     mean_radius: f64,
     limits: MeasurementLimits,
@@ -983,26 +1171,22 @@ impl MDrive {
     /// sample time, the limits and the fault decay).
     pub fn new(params: &ControllerParams) -> Result<Self, ConfigError> {
         params.validate_wheels()?;
-        let mut wheels = [Wheel {
-            x: 0.0,
-            y: 0.0,
-            radius: 1.0,
-            motor: params.wheels[0].motor,
-        }; MAX_WHEELS];
-        let mut sum_r = 0.0;
+        let mut wheels = [Wheel::UNUSED; MAX_WHEELS];
+        let (mut sum_r, mut driven) = (0.0, 0usize);
         for (w, p) in wheels.iter_mut().zip(params.wheels()) {
-            *w = Wheel {
-                x: p.x_m,
-                y: p.y_m,
-                radius: p.rolling_radius_m,
-                motor: p.motor,
-            };
-            sum_r += p.rolling_radius_m;
+            *w = Wheel::from_params(p);
+            if w.driven {
+                sum_r += p.rolling_radius_m;
+                driven += 1;
+            }
         }
+        // validate_wheels refuses a vehicle without a driven wheel, so driven ≥ 1.
+        let driven = driven.max(1);
         Ok(Self {
             n: params.wheel_count,
+            driven,
             wheels,
-            mean_radius: sum_r / params.wheel_count as f64,
+            mean_radius: sum_r / driven as f64,
             limits: params.limits,
             decay_s: params.fault_demand_decay_s,
             dt: params.sample_time_s,
@@ -1010,8 +1194,9 @@ impl MDrive {
         })
     }
 
-    /// One step: equal torque T = F_demand r̄ / n on every wheel \[N·m\]. Bad measurements set
-    /// flags; a bad demand is held and decays; torques are always finite.
+    /// One step: equal torque T = F_demand r̄ / n on each of the n driven wheels \[N·m\] (r̄
+    /// their mean rolling radius), 0 on undriven ones. Bad measurements set flags; a bad
+    /// demand is held and decays; torques are always finite.
     pub fn step(&mut self, m: &Measurements) -> WheelTorques {
         let n = self.n;
         let faults = validate(m, n, &self.limits);
@@ -1029,17 +1214,18 @@ impl MDrive {
             .wheels
             .iter()
             .take(n)
+            .filter(|w| w.driven)
             .map(|w| w.motor.wheel_torque_limit_nm(omega))
             .fold(f64::INFINITY, f64::min);
-        let t_req = demand * self.mean_radius / n as f64;
+        let t_req = demand * self.mean_radius / self.driven as f64;
         let t = finite_or_zero(t_req.clamp(-t_lim, t_lim));
         let mut f = faults;
         if t != t_req {
             f.set(Faults::SATURATED);
         }
         let mut out = [0.0; MAX_WHEELS];
-        for o in out.iter_mut().take(n) {
-            *o = t;
+        for (o, w) in out.iter_mut().zip(self.wheels.iter()).take(n) {
+            *o = if w.driven { t } else { 0.0 };
         }
         WheelTorques {
             count: n,

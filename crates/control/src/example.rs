@@ -73,7 +73,7 @@ pub fn build(
         axle: 0,
         rolling_radius_m,
         static_load_n: 1.0,
-        motor,
+        motor: Some(motor),
     }; MAX_WHEELS];
     for (i, a) in axles.iter().enumerate() {
         let fz = a0 + b0 * x[i];
@@ -89,7 +89,7 @@ pub fn build(
                 axle: i,
                 rolling_radius_m,
                 static_load_n: fz,
-                motor,
+                motor: Some(motor),
             };
         }
     }

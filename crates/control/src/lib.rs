@@ -5,7 +5,9 @@
 //!   ([`fuzzy`]), a reference model and a speed-scheduled LQR ([`care`]).
 //! - Lower level ([`lower`], SPEC §5): initial drive-force split, signed lever arms,
 //!   rule-based yaw-moment distribution, the yaw-free safety reduction, motor-envelope limits
-//!   and per-wheel slip PID.
+//!   and per-wheel slip PID; the allocation stage ([`allocation`]) runs either the paper's
+//!   rules or an optimal, optionally wear-aware, weighted-least-squares allocation ([`wls`]),
+//!   both aware of each motor's health ([`MotorHealth`]) and of undriven wheels.
 //! - [`Controller`] runs both at a fixed rate; [`MDrive`] is the mechanical-driveline baseline;
 //!   [`DriveController`] holds either.
 //!
@@ -20,19 +22,23 @@
 // Fixed-size matrix arithmetic reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
+pub mod allocation;
 pub mod care;
 mod controller;
 pub mod example;
 pub mod fuzzy;
 pub mod lower;
 pub mod upper;
+pub mod wls;
 
+pub use allocation::{Allocation, AllocationStatus, MotorHealth, WlsSettings};
 pub use controller::{
     Controller, ControllerParams, DriveController, Faults, MDrive, MeasurementLimits, Measurements,
     StepReport, WheelMeasurement, WheelParams, WheelReport, WheelTorques, YawMomentLimit,
     NOMINAL_MU,
 };
 pub use multiaxle_core::{LinearVehicle, MAX_AXLES, MAX_WHEELS};
+pub use upper::ReferenceModel;
 
 /// Why a controller could not be built from its parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -68,6 +74,12 @@ pub enum ConfigError {
     SlipControl,
     /// A measurement limit or the fault-decay time is not positive.
     Limits,
+    /// The optimal allocation's settings are invalid ([`WlsSettings::is_valid`]).
+    Allocation,
+    /// The reference model's settings are invalid ([`ReferenceModel::is_valid`]).
+    Reference,
+    /// No wheel has a motor.
+    NoDrivenWheel,
 }
 
 impl core::fmt::Display for ConfigError {
@@ -94,6 +106,15 @@ impl core::fmt::Display for ConfigError {
             ConfigError::Safety => write!(f, "the safety constants must be finite and > 0"),
             ConfigError::SlipControl => write!(f, "the slip-control settings are invalid"),
             ConfigError::Limits => write!(f, "measurement limits must be > 0"),
+            ConfigError::Allocation => write!(
+                f,
+                "the WLS allocation needs finite weights > 0 (wear ≥ 0), at least one \
+                 iteration and a tolerance > 0"
+            ),
+            ConfigError::Reference => {
+                write!(f, "the friction-limited reference needs a margin in (0, 2]")
+            }
+            ConfigError::NoDrivenWheel => write!(f, "no wheel has a motor"),
         }
     }
 }

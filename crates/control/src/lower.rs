@@ -2,7 +2,14 @@
 //! the yaw-moment distribution, the safety reduction, the motor envelope and the wheel-slip PID.
 //!
 //! All functions work on slices of equal length (one entry per wheel) and never index past the
-//! shortest one, so a wrong wheel count cannot panic.
+//! shortest one, so a wrong wheel count cannot panic. The allocation stage that combines them
+//! (the paper's rules or the optimal WLS allocation) is in [`crate::allocation`], re-exported
+//! here.
+
+pub use crate::allocation::{
+    initial_distribution_weighted, Allocation, AllocationInput, AllocationOutput, AllocationReport,
+    AllocationState, AllocationStatus, ForceBound, MotorHealth, WlsSettings,
+};
 
 /// Yaw moment per unit forward force of a wheel at (x, y) from the CG \[m\], steered by δ \[rad\],
 /// in ISO signs (SPEC §5, Fig. 10): λ = x sin δ − y cos δ \[m\]. Takes (sin δ, cos δ).
@@ -39,49 +46,6 @@ pub fn initial_distribution(
             InitialDistribution::ByLoad if total > 0.0 => demand_n * fz.max(0.0) / total,
             _ => equal,
         };
-    }
-}
-
-/// The yaw-moment allocation strategy. Swappable: a new strategy (optimal, wear-aware, with
-/// motor-fault handling) is a new variant here, dispatched in [`Allocation::distribute`], and
-/// the controller around it stays the same.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[non_exhaustive]
-pub enum Allocation {
-    /// The paper's rule (23)–(25): each wheel's share proportional to its vertical load, its
-    /// sign helping M_z (SPEC §5).
-    #[default]
-    RuleBased,
-}
-
-/// What an allocation strategy may look at (one entry per wheel in each slice).
-#[derive(Clone, Copy, Debug)]
-pub struct AllocationInput<'a> {
-    /// Yaw moment to produce M_z \[N·m\].
-    pub yaw_moment_nm: f64,
-    /// Signed lever arms λ_j \[m\].
-    pub lever_arm_m: &'a [f64],
-    /// Vertical loads F_z,j \[N\] (≥ 0).
-    pub normal_load_n: &'a [f64],
-    /// Initial forces F_x0,j \[N\].
-    pub initial_force_n: &'a [f64],
-    /// Force limits F_lim,j \[N\] from the motor envelopes (≥ 0).
-    pub force_limit_n: &'a [f64],
-}
-
-impl Allocation {
-    /// Writes the yaw-moment forces ΔF_a,j \[N\] into `out_n`.
-    pub fn distribute(&self, input: &AllocationInput<'_>, out_n: &mut [f64]) {
-        match self {
-            Allocation::RuleBased => {
-                rule_based_distribution(
-                    input.yaw_moment_nm,
-                    input.lever_arm_m,
-                    input.normal_load_n,
-                    out_n,
-                );
-            }
-        }
     }
 }
 

@@ -47,6 +47,70 @@ pub const DEFAULT_BETA_MAX_RAD: f64 = 2.0 * core::f64::consts::PI / 180.0;
 /// Default largest acceptable yaw-rate error in Bryson's rule \[rad/s\] (≈ 5.7°/s).
 pub const DEFAULT_YAW_RATE_MAX_RAD_S: f64 = 0.1;
 
+/// Gravitational acceleration used by the friction limit of [`ReferenceModel::FrictionLimited`]
+/// \[m/s²\] (the vehicle files' default).
+pub const GRAVITY_MPS2: f64 = 9.81;
+
+/// Which target the LQR feedback tracks.
+///
+/// The paper's reference model (16) is linear: in a hard turn on a slippery road it asks for
+/// a yaw rate no tire can give, and the feedback then spends the whole yaw moment chasing
+/// it. Production stability control bounds the target by what the road allows (Rajamani,
+/// *Vehicle Dynamics and Control*, 2nd ed., §8: the target yaw rate limited to
+/// 0.85 μ g / V_x, the target slip angle to tan⁻¹(0.02 μ g); van Zanten, "Bosch ESP systems:
+/// 5 years of experience", SAE 2000-01-1633: nominal yaw rate from the single-track model
+/// limited by the friction coefficient, and the sideslip kept small).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub enum ReferenceModel {
+    /// The paper's reference model (14)–(16), unbounded (SPEC §4).
+    #[default]
+    Paper,
+    /// The same model's state, bounded by the friction limit: with
+    /// r_max = margin · μ g / u, the target is s · [β_d, r_d] with s = min(1, r_max / |r_d|)
+    /// (the whole reference shrinks towards zero, keeping its β/r ratio), and the sideslip
+    /// target is further clamped to |β| ≤ tan⁻¹(0.02 μ g). μ is the load-weighted mean of
+    /// the wheels' measured road μ: the controller assumes it is told the road's friction (an
+    /// ideal estimator). The model's own state is not bounded (it is a linear filter of δ
+    /// alone, so nothing winds up).
+    FrictionLimited {
+        /// Fraction of μ g / u allowed \[–\], in (0, 2\] (Rajamani uses 0.85).
+        margin: f64,
+    },
+}
+
+impl ReferenceModel {
+    /// The friction-limited reference with Rajamani's margin 0.85.
+    pub fn friction_limited() -> Self {
+        ReferenceModel::FrictionLimited { margin: 0.85 }
+    }
+
+    /// Whether the settings are usable.
+    pub fn is_valid(&self) -> bool {
+        match *self {
+            ReferenceModel::Paper => true,
+            ReferenceModel::FrictionLimited { margin } => margin > 0.0 && margin <= 2.0,
+        }
+    }
+
+    /// The target \[β (rad), r (rad/s)\] for the reference-model state `x_d` at model speed
+    /// u \[m/s\] (> 0) and road friction μ \[–\] (a non-finite or negative μ counts as 0).
+    pub fn target(&self, x_d: [f64; 2], u_mps: f64, mu: f64) -> [f64; 2] {
+        match *self {
+            ReferenceModel::Paper => x_d,
+            ReferenceModel::FrictionLimited { margin } => {
+                let mu = if mu.is_finite() && mu > 0.0 { mu } else { 0.0 };
+                let r_max = margin * mu * GRAVITY_MPS2 / u_mps;
+                let r = x_d[1].abs();
+                let s = if r > r_max { r_max / r } else { 1.0 };
+                let s = if s.is_finite() { s } else { 0.0 };
+                let beta_max = libm::atan(0.02 * mu * GRAVITY_MPS2);
+                [(s * x_d[0]).clamp(-beta_max, beta_max), s * x_d[1]]
+            }
+        }
+    }
+}
+
 /// Settings of the upper level.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UpperParams {
@@ -132,10 +196,18 @@ pub struct GainsRow {
 pub struct UpperOutput {
     /// Feed-forward data.
     pub feed_forward: FeedForward,
-    /// Reference sideslip β_d \[rad\] the error was taken against.
+    /// Target sideslip β_d \[rad\] the error was taken against: the reference model's state
+    /// ([`ReferenceModel::Paper`]) or its friction-limited target.
     pub beta_d_rad: f64,
-    /// Reference yaw rate r_d \[rad/s\].
+    /// Target yaw rate r_d \[rad/s\] (as `beta_d_rad`).
     pub r_d_rad_s: f64,
+    /// The reference model's own sideslip state \[rad\] (equal to `beta_d_rad` for the
+    /// paper's reference).
+    pub beta_model_rad: f64,
+    /// The reference model's own yaw-rate state \[rad/s\].
+    pub r_model_rad_s: f64,
+    /// Road μ the target was bounded with \[–\] (0 for the paper's reference, which has none).
+    pub mu: f64,
     /// Sideslip error Δβ = β − β_d \[rad\].
     pub beta_error_rad: f64,
     /// Yaw-rate error Δr = r − r_d \[rad/s\].
@@ -162,6 +234,7 @@ pub struct UpperLevel {
     gains: [[f64; 2]; MAX_SCHEDULE],
     x_d: [f64; 2],
     initialised: bool,
+    reference: ReferenceModel,
 }
 
 impl UpperLevel {
@@ -193,6 +266,7 @@ impl UpperLevel {
             gains: [[0.0; 2]; MAX_SCHEDULE],
             x_d: [0.0; 2],
             initialised: false,
+            reference: ReferenceModel::Paper,
         };
         // G1_ref, G2_ref: 10 % of the largest |G_ff1| (guarded), |G_ff2| over the range.
         let (mut m1, mut m2) = (0.0f64, 0.0f64);
@@ -376,10 +450,26 @@ impl UpperLevel {
         self.x_d
     }
 
-    /// One upper-level step at sample time `dt_s` \[s\] with measured u \[m/s\], β \[rad\], r \[rad/s\]
-    /// and first-axle steering δ_f \[rad\] (all finite: the caller validates).
+    /// The target in use.
+    pub fn reference_model(&self) -> ReferenceModel {
+        self.reference
+    }
+
+    /// Chooses the target the feedback tracks.
+    pub fn set_reference_model(&mut self, reference: ReferenceModel) -> Result<(), ConfigError> {
+        if !reference.is_valid() {
+            return Err(ConfigError::Reference);
+        }
+        self.reference = reference;
+        Ok(())
+    }
+
+    /// One upper-level step at sample time `dt_s` \[s\] with measured u \[m/s\], β \[rad\], r \[rad/s\],
+    /// first-axle steering δ_f \[rad\] (all finite: the caller validates) and road μ \[–\] (used
+    /// only by [`ReferenceModel::FrictionLimited`]).
     ///
-    /// The error is taken against the reference state at this instant; the reference then
+    /// The error is taken against the target of the reference state at this instant
+    /// ([`ReferenceModel::target`]); the reference then
     /// advances one sample by the exact zero-order-hold discretisation of (16) at the current
     /// speed (matrix exponential), so it is stable whenever A is.
     pub fn step(
@@ -388,6 +478,7 @@ impl UpperLevel {
         beta_rad: f64,
         r_rad_s: f64,
         delta_f_rad: f64,
+        mu: f64,
         dt_s: f64,
     ) -> UpperOutput {
         let ff = self.feed_forward(u_mps);
@@ -396,7 +487,8 @@ impl UpperLevel {
             self.x_d = [beta_rad, r_rad_s];
             self.initialised = true;
         }
-        let e = [beta_rad - self.x_d[0], r_rad_s - self.x_d[1]];
+        let target = self.reference.target(self.x_d, ss.speed_mps, mu);
+        let e = [beta_rad - target[0], r_rad_s - target[1]];
         let k = self.lqr_gain(u_mps);
         // Fade: the 2-DOF model is invalid near standstill and when reversing.
         let fade = if u_mps.is_finite() {
@@ -408,8 +500,14 @@ impl UpperLevel {
         let m_fb = -fade * (k[0] * e[0] + k[1] * e[1]);
         let out = UpperOutput {
             feed_forward: ff,
-            beta_d_rad: self.x_d[0],
-            r_d_rad_s: self.x_d[1],
+            beta_d_rad: target[0],
+            r_d_rad_s: target[1],
+            beta_model_rad: self.x_d[0],
+            r_model_rad_s: self.x_d[1],
+            mu: match self.reference {
+                ReferenceModel::Paper => 0.0,
+                ReferenceModel::FrictionLimited { .. } => mu,
+            },
             beta_error_rad: e[0],
             yaw_rate_error_rad_s: e[1],
             k,

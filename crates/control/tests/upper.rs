@@ -181,7 +181,7 @@ fn g_ff1_guard_is_continuous_through_the_pole() {
         axle,
         rolling_radius_m: 0.3,
         static_load_n,
-        motor: HUGE_MOTOR,
+        motor: Some(HUGE_MOTOR),
     };
     let wheels = [
         wheel(1.2, 0.75, 0, 4100.0),

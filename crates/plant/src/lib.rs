@@ -175,6 +175,7 @@ pub mod steering;
 
 pub mod examples;
 
+pub use motor::{MotorCondition, MotorFault};
 pub use params::{
     AeroParams, AxleParams, BumpStop, IntegrationParams, IntegrationScheme, MotorParams,
     PlantError, PlantParams, SteeringParams,

@@ -7,6 +7,11 @@
 //! (1 − η)) and i·T_max/η when regenerating (the wheel must supply the reducer loss too).
 //! The delivered wheel torque follows the clamped command with a first-order lag, solved
 //! exactly over a step, and is clamped to the envelope again so a speed rise cuts it at once.
+//!
+//! A motor fault ([`MotorFault`], applied as a [`MotorCondition`]) acts in this torque-shaping
+//! stage: a failed motor's envelope is zero, a derated one's is scaled, and a stuck one
+//! follows its frozen torque instead of the command (still within the envelope at the
+//! current speed: the machine cannot exceed it whatever its inverter does).
 
 use crate::params::MotorParams;
 
@@ -45,6 +50,64 @@ pub fn wheel_torque_limits_nm(m: &MotorParams, omega_radps: f64) -> (f64, f64) {
         (-motoring, regen)
     } else {
         (-motoring, motoring)
+    }
+}
+
+/// A motor fault the plant can be told to act on (for example a scenario's fault event).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MotorFault {
+    /// Zero torque, whatever is commanded.
+    Failed,
+    /// The delivered torque freezes at its value when the fault is applied, whatever is
+    /// commanded.
+    Stuck,
+    /// The torque envelope scaled by `fraction` ∈ \[0, 1\].
+    Derated {
+        /// Remaining fraction of the envelope \[–\].
+        fraction: f64,
+    },
+}
+
+/// The condition a motor is in, as the plant applies it: healthy or one fault with its data.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum MotorCondition {
+    /// The full envelope, following the command.
+    #[default]
+    Healthy,
+    /// Zero torque.
+    Failed,
+    /// Follows this frozen wheel torque \[N·m\] instead of the command.
+    Stuck {
+        /// The frozen wheel torque \[N·m\].
+        torque_nm: f64,
+    },
+    /// The envelope scaled by this fraction \[–\].
+    Derated {
+        /// Remaining fraction of the envelope \[–\].
+        fraction: f64,
+    },
+}
+
+impl MotorCondition {
+    /// Wheel-side torque limits (lower, upper) \[N·m\] under this condition, from the healthy
+    /// motor's `limits` at the same speed.
+    #[inline]
+    pub fn limits(self, limits: (f64, f64)) -> (f64, f64) {
+        match self {
+            MotorCondition::Healthy | MotorCondition::Stuck { .. } => limits,
+            MotorCondition::Failed => (0.0, 0.0),
+            MotorCondition::Derated { fraction } => (limits.0 * fraction, limits.1 * fraction),
+        }
+    }
+
+    /// The torque the motor follows \[N·m\]: the command `cmd_nm`, or the frozen torque of a
+    /// stuck motor.
+    #[inline]
+    pub fn command(self, cmd_nm: f64) -> f64 {
+        match self {
+            MotorCondition::Stuck { torque_nm } => torque_nm,
+            _ => cmd_nm,
+        }
     }
 }
 
@@ -110,5 +173,18 @@ mod tests {
         let (ps, loss) = shaft_power_and_loss_w(&m, -100.0, 10.0);
         assert!((ps + 950.0).abs() < 1e-9 && (loss - 50.0).abs() < 1e-9);
         assert!(clamp_nan(f64::NAN, -1.0, 1.0).is_nan());
+    }
+
+    #[test]
+    fn fault_conditions_shape_limits_and_command() {
+        let healthy = wheel_torque_limits_nm(&motor(), 5.0);
+        assert_eq!(MotorCondition::Healthy.limits(healthy), healthy);
+        assert_eq!(MotorCondition::Failed.limits(healthy), (0.0, 0.0));
+        let (lo, hi) = MotorCondition::Derated { fraction: 0.25 }.limits(healthy);
+        assert!((hi - 0.25 * 9500.0).abs() < 1e-9 && (lo + 0.25 * 10000.0 / 0.95).abs() < 1e-9);
+        let stuck = MotorCondition::Stuck { torque_nm: 321.0 };
+        assert_eq!(stuck.limits(healthy), healthy);
+        assert_eq!(stuck.command(-5000.0), 321.0);
+        assert_eq!(MotorCondition::Healthy.command(-5000.0), -5000.0);
     }
 }

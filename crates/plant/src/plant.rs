@@ -8,7 +8,7 @@ use multiaxle_tire::{
 };
 
 use crate::math::{atan, solve_dense, solve_spd6, EulerTrig, M3, V3};
-use crate::motor::{clamp_nan, shaft_torque_limit_nm};
+use crate::motor::{clamp_nan, shaft_torque_limit_nm, MotorCondition, MotorFault};
 use crate::params::{BumpStop, IntegrationScheme, MotorParams, PlantError, PlantParams};
 use crate::road::Road;
 use crate::steering::wheel_angle_cos_sin;
@@ -246,6 +246,8 @@ struct WheelConst {
     motor_mean: f64,
     /// 1 / j_spin.
     inv_j_spin: f64,
+    /// Fault condition of the motor ([`Plant::set_motor_fault`]).
+    condition: MotorCondition,
 }
 
 impl WheelConst {
@@ -260,13 +262,14 @@ impl WheelConst {
         let t = shaft_torque_limit_nm(m, m.reducer_ratio * omega);
         let motoring = self.k_motoring * t;
         let regen = self.k_regen * t;
-        if omega > 0.0 {
+        let limits = if omega > 0.0 {
             (-regen, motoring)
         } else if omega < 0.0 {
             (-motoring, regen)
         } else {
             (-motoring, motoring)
-        }
+        };
+        self.condition.limits(limits)
     }
 }
 
@@ -434,6 +437,7 @@ impl Plant {
                         IntegrationScheme::ImexAb2 => lag_mean_factor(h, motor_tau),
                     },
                     inv_j_spin: 1.0 / j_spin,
+                    condition: MotorCondition::Healthy,
                 });
             }
         }
@@ -576,6 +580,51 @@ impl Plant {
             self.refresh_limits();
             self.evaluate();
         }
+    }
+
+    /// Applies a motor fault to `wheel` from the next step on (`None` repairs it): a failed
+    /// motor delivers zero torque, a stuck one keeps the torque it delivers now whatever is
+    /// commanded, a derated one has its envelope scaled (see [`crate::motor`]). Returns the
+    /// condition applied (a stuck motor's frozen torque). An undriven wheel stays without
+    /// torque. Errors name the bad argument: a wheel index out of range or a fraction outside
+    /// \[0, 1\].
+    pub fn set_motor_fault(
+        &mut self,
+        wheel: usize,
+        fault: Option<MotorFault>,
+    ) -> Result<MotorCondition, PlantError> {
+        let n = self.wc.len();
+        let Some(torque_nm) = self.state.wheels.get(wheel).map(|w| w.torque_nm) else {
+            return Err(PlantError::InvalidParams {
+                field: "motor_fault.wheel".into(),
+                message: format!("wheel index {wheel} is out of range 0..{n}"),
+            });
+        };
+        let condition = match fault {
+            None => MotorCondition::Healthy,
+            Some(MotorFault::Failed) => MotorCondition::Failed,
+            Some(MotorFault::Stuck) => MotorCondition::Stuck { torque_nm },
+            Some(MotorFault::Derated { fraction }) if (0.0..=1.0).contains(&fraction) => {
+                MotorCondition::Derated { fraction }
+            }
+            Some(MotorFault::Derated { fraction }) => {
+                return Err(PlantError::InvalidParams {
+                    field: "motor_fault.fraction".into(),
+                    message: format!("must be in [0, 1], got {fraction}"),
+                })
+            }
+        };
+        if let Some(w) = self.wc.get_mut(wheel) {
+            w.condition = condition;
+        }
+        self.refresh_limits();
+        self.evaluate();
+        Ok(condition)
+    }
+
+    /// The fault condition of `wheel`'s motor; `None` for an index out of range.
+    pub fn motor_condition(&self, wheel: usize) -> Option<MotorCondition> {
+        self.wc.get(wheel).map(|w| w.condition)
     }
 
     /// Puts the vehicle at forward speed `speed_mps` along its heading with every wheel
@@ -734,7 +783,7 @@ impl Plant {
             .zip(self.scratch.iter().zip(inputs.wheel_torque_nm.iter()))
         {
             if c.motor_lag >= 1.0 {
-                let t = clamp_nan(cmd, sc.limits.0, sc.limits.1);
+                let t = clamp_nan(c.condition.command(cmd), sc.limits.0, sc.limits.1);
                 if t != ws.torque_nm {
                     ws.torque_nm = t;
                     jump = true;
@@ -783,7 +832,7 @@ impl Plant {
             } else {
                 c.torque_limits(omega_mid)
             };
-            let target = clamp_nan(cmd, lo, hi);
+            let target = clamp_nan(c.condition.command(cmd), lo, hi);
             let torque = clamp_nan(
                 ws.torque_nm + (target - ws.torque_nm) * c.motor_mean,
                 lo,

@@ -1,6 +1,7 @@
 //! From a checked [`Vehicle`] to the parameter structs of the controller: the linear model,
-//! each wheel's position, rolling radius, static load and motor envelope, and the LQR
-//! weights of the vehicle file's `[controller]` section.
+//! each wheel's position, rolling radius, static load and motor envelope (none for the wheels
+//! of an axle without a motor: the controllers then drive the other wheels only), and the
+//! LQR weights of the vehicle file's `[controller]` section.
 
 use multiaxle_control::lower::MotorEnvelope;
 use multiaxle_control::upper::LqrWeights;
@@ -10,11 +11,8 @@ use multiaxle_vehicle::{MotorSpec, Vehicle};
 /// Why a controller could not be assembled.
 #[derive(Debug, thiserror::Error)]
 pub enum AssembleError {
-    /// An axle has no motor: the paper's controller needs every wheel driven.
-    #[error("axle {0} has no motor; the direct-yaw-moment controller needs every wheel driven")]
-    UndrivenAxle(usize),
     /// The controller rejected its parameters.
-    #[error("controller parameters rejected: {0:?}")]
+    #[error("controller parameters rejected: {0}")]
     Controller(ConfigError),
 }
 
@@ -32,11 +30,11 @@ pub fn motor_envelope(m: &MotorSpec) -> MotorEnvelope {
 
 /// Controller parameters for `vehicle`, defaults of the controller crate except where the
 /// vehicle file's `[controller]` section says otherwise. Wheels are ordered axle by axle,
-/// left then right.
+/// left then right; the wheels of an axle without a motor are undriven.
 pub fn controller_params(vehicle: &Vehicle) -> Result<ControllerParams, AssembleError> {
     let mut wheels = Vec::with_capacity(2 * vehicle.axles.len());
     for (i, a) in vehicle.axles.iter().enumerate() {
-        let motor = vehicle.motor(i).ok_or(AssembleError::UndrivenAxle(i + 1))?;
+        let motor = vehicle.motor(i).map(motor_envelope);
         for side in [1.0, -1.0] {
             wheels.push(WheelParams {
                 x_m: a.x_m,
@@ -44,7 +42,7 @@ pub fn controller_params(vehicle: &Vehicle) -> Result<ControllerParams, Assemble
                 axle: i,
                 rolling_radius_m: vehicle.rolling_radius_m(i),
                 static_load_n: a.static_wheel_load_n,
-                motor: motor_envelope(motor),
+                motor,
             });
         }
     }
@@ -74,10 +72,6 @@ pub fn check_buildable(file: &str, vehicle: &Vehicle) -> Result<(), multiaxle_ve
         message,
     };
     let params = controller_params(vehicle).map_err(|e| match e {
-        AssembleError::UndrivenAxle(axle) => fail(
-            format!("axles[{}].motor", axle - 1),
-            "the direct-yaw-moment controller needs every wheel driven; name a motor".into(),
-        ),
         AssembleError::Controller(c) => controller_error(&fail, c),
     })?;
     multiaxle_control::Controller::new(&params).map_err(|c| controller_error(&fail, c))?;
@@ -136,6 +130,10 @@ fn controller_error(
                  stiffnesses) and the [controller] LQR weights"
             ),
         ),
+        ConfigError::NoDrivenWheel => (
+            "axles".into(),
+            "no axle names a motor: at least one axle must be driven (`motor = \"NAME\"`)".into(),
+        ),
         ConfigError::FeedForward => (
             "axles".into(),
             "the feed-forward gains derived from the linear model (axle positions, cornering \
@@ -144,7 +142,7 @@ fn controller_error(
         ),
         other => (
             "controller".into(),
-            format!("controller parameters rejected: {other:?}"),
+            format!("controller parameters rejected: {other}"),
         ),
     };
     fail(field, what)
@@ -168,6 +166,7 @@ mod tests {
     fn envelope_matches_the_motor_spec() {
         let v = Vehicle::builtin("paper-8x8").unwrap();
         let env = motor_envelope(v.motor(0).unwrap());
+        assert_eq!(controller_params(&v).unwrap().wheels()[0].motor, Some(env));
         // Below base speed: peak torque × ratio × efficiency at the wheel.
         let low = env.wheel_torque_limit_nm(1.0);
         assert!((low - 800.0 * 18.0 * 0.95).abs() < 1e-6, "{low}");
