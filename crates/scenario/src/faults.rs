@@ -74,18 +74,22 @@ fn yes() -> bool {
 /// Wheel index of a label `"3l"` / `"3R"` (axle from 1, then side), or why not.
 pub fn parse_wheel_label(label: &str) -> Result<usize, String> {
     let l = label.trim().to_ascii_lowercase();
-    let (axle, side) = l.split_at(l.len().saturating_sub(1));
-    let side = match side {
-        "l" => 0,
-        "r" => 1,
+    let mut chars = l.chars();
+    let side = match chars.next_back() {
+        Some('l') => 0,
+        Some('r') => 1,
         _ => {
             return Err(format!(
                 "`{label}`: a wheel is its axle number and l or r, e.g. \"3l\""
             ))
         }
     };
+    let axle = chars.as_str();
+    let plain = !axle.starts_with('0') && axle.bytes().all(|b| b.is_ascii_digit());
     match axle.parse::<usize>() {
-        Ok(a) if (1..=multiaxle_core::MAX_WHEELS / 2).contains(&a) => Ok(2 * (a - 1) + side),
+        Ok(a) if plain && (1..=multiaxle_core::MAX_WHEELS / 2).contains(&a) => {
+            Ok(2 * (a - 1) + side)
+        }
         _ => Err(format!(
             "`{label}`: the axle number must be 1 to {} (from the front)",
             multiaxle_core::MAX_WHEELS / 2
@@ -110,11 +114,11 @@ pub(crate) fn check(
     for (i, f) in faults.iter().enumerate() {
         let field = |name: &str| format!("faults[{i}].{name}");
         let wheel = parse_wheel_label(&f.wheel).map_err(|m| err(&field("wheel"), m))?;
-        if !(f.at_s.is_finite() && (0.0..=duration_s).contains(&f.at_s)) {
+        if !(f.at_s.is_finite() && (0.0..duration_s).contains(&f.at_s)) {
             return Err(err(
                 &field("at_s"),
                 format!(
-                    "must lie in [0, duration_s = {duration_s}] s, got {}",
+                    "must lie in [0, duration_s = {duration_s}) s, got {}",
                     f.at_s
                 ),
             ));
@@ -172,7 +176,9 @@ mod tests {
         assert_eq!(parse_wheel_label("1l"), Ok(0));
         assert_eq!(parse_wheel_label("1R"), Ok(1));
         assert_eq!(parse_wheel_label("8r"), Ok(15));
-        for bad in ["", "l", "0l", "3x", "33", "-1l", "99l"] {
+        for bad in [
+            "", "l", "0l", "3x", "33", "-1l", "99l", "+3l", "03l", "3é", "é", "３l",
+        ] {
             assert!(parse_wheel_label(bad).is_err(), "{bad}");
         }
     }

@@ -16,7 +16,7 @@ fn faults_are_read_in_file_order() {
     let s = read(
         "[[faults]]\nwheel = \"3l\"\nat_s = 4.0\nkind = \"zero_torque\"\n\
          [[faults]]\nwheel = \"8R\"\nat_s = 0.0\nkind = \"derated\"\nfraction = 0.25\ndetected = false\n\
-         [[faults]]\nwheel = \"1r\"\nat_s = 10.0\nkind = \"stuck\"\n",
+         [[faults]]\nwheel = \"1r\"\nat_s = 9.5\nkind = \"stuck\"\n",
     )
     .unwrap();
     assert_eq!(
@@ -36,7 +36,7 @@ fn faults_are_read_in_file_order() {
             },
             FaultEvent {
                 wheel: 1,
-                at_s: 10.0,
+                at_s: 9.5,
                 kind: FaultKind::Stuck,
                 detected: true
             },
@@ -59,9 +59,14 @@ fn a_wrong_fault_field_is_named_with_its_line() {
             "axle number",
         ),
         (
-            "wheel = \"2l\"\nat_s = 11.0\nkind = \"stuck\"\n",
+            "wheel = \"2l\"\nat_s = 10.0\nkind = \"stuck\"\n",
             "faults[0].at_s",
             "duration_s",
+        ),
+        (
+            "wheel = \"3é\"\nat_s = 1.0\nkind = \"stuck\"\n",
+            "faults[0].wheel",
+            "l or r",
         ),
         (
             "wheel = \"2l\"\nat_s = nan\nkind = \"stuck\"\n",

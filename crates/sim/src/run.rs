@@ -132,6 +132,9 @@ pub enum RunError {
     /// The run would exceed a size limit (duration, recorded rows).
     #[error("limit: {0}")]
     Limit(String),
+    /// A scenario fault event does not fit the vehicle.
+    #[error("fault: {0}")]
+    Fault(String),
 }
 
 /// How a run ended.
@@ -140,6 +143,12 @@ pub enum RunError {
 pub enum Outcome {
     /// The scenario's full duration was simulated.
     Completed,
+    /// The caller ended the run before its duration ([`crate::Simulation::finish`] on a
+    /// running simulation).
+    Stopped {
+        /// Scenario time reached \[s\].
+        time_s: f64,
+    },
     /// The run stopped early.
     Failed {
         /// What kind of failure.
@@ -149,6 +158,18 @@ pub enum Outcome {
         /// What happened.
         reason: String,
     },
+}
+
+impl Outcome {
+    /// In words: "completed", "stopped by the caller at 3.20 s", "stopped at 3.20 s: the
+    /// vehicle spun …".
+    pub fn text(&self) -> String {
+        match self {
+            Outcome::Completed => "completed".into(),
+            Outcome::Stopped { time_s } => format!("stopped by the caller at {time_s:.2} s"),
+            Outcome::Failed { time_s, reason, .. } => format!("stopped at {time_s:.2} s: {reason}"),
+        }
+    }
 }
 
 /// Why a run stopped early.
@@ -397,12 +418,13 @@ pub(crate) fn summarize(
         multiaxle_scenario::Steering::OpenLoop { program, .. } => Some(program.clone()),
         _ => None,
     };
-    // ISO 7401 metrics for any open-loop steering that ends in a held angle: a step steer's
-    // input is complete at the end of its ramp; a table's when it last moves.
+    // ISO 7401 metrics for a step steer, and for an open-loop table that is a step (see
+    // `held_from_s`): a step steer's input is complete at the end of its ramp; a table's when
+    // it enters its held angle for good.
     let completion = match (&scenario.maneuver, &program) {
-        (Maneuver::SineWithDwell { .. }, _) | (_, None) => None,
         (Maneuver::StepSteer { .. }, Some(p)) => Some(p.completion_time_s().unwrap_or(0.0)),
-        (_, Some(_)) => held_from_s(&t, &delta),
+        (Maneuver::OpenLoopSteer { .. }, Some(_)) => held_from_s(&t, &delta),
+        _ => None,
     };
     let step_response = completion.and_then(|c| {
         let steady_from = c + 0.6 * (scenario.duration_s - c);
@@ -466,8 +488,8 @@ pub struct Comparison {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub smaller_rms_lateral_error: Option<bool>,
     /// The E-drive run completed, and either the M-drive run did not (it spun or left the
-    /// course) or the E-drive's max and RMS yaw-rate error, max |β| and max and RMS lateral
-    /// error are all smaller.
+    /// course) or the E-drive's max and RMS yaw-rate error, max |β| and — where there is a
+    /// path — max and RMS lateral error are all smaller.
     pub edrive_better: bool,
 }
 
@@ -498,24 +520,43 @@ impl Comparison {
     }
 }
 
-/// Time \[s\] from which a recorded steering input `delta` \[rad\] stays within 1 % of its
-/// final, non-zero value, if it does so for at least the last [`MIN_HELD_S`]: the "completion of steer" of a step given as a table. `None` for an input that ends
-/// at zero or keeps moving (no step to measure a response to).
+/// The "completion of steer" \[s\] of an open-loop table that is a step: the input starts
+/// at zero, rises (or falls) to one held angle without reversing or overshooting it by more
+/// than [`STEP_BAND`], and stays within that band of the held angle (the mean of the last
+/// tenth of the samples, at least [`MIN_STEP_RAD`]) for at least [`MIN_HELD_S`]. `None` for
+/// any other input: a pulse, a reversal, a ramp that keeps moving, a hold too short or too
+/// small to measure a response to.
 fn held_from_s(t: &[f64], delta: &[f64]) -> Option<f64> {
-    let (&last_t, &last) = (t.last()?, delta.last()?);
-    let band = 0.01 * last.abs();
-    if last.is_nan() || last.abs() <= 1e-6 {
+    let n = t.len().min(delta.len());
+    let tail = (n / 10).max(1);
+    let held = delta.get(n.checked_sub(tail)?..n)?.iter().sum::<f64>() / tail as f64;
+    if !(held.abs() >= MIN_STEP_RAD) {
         return None;
     }
-    let moved = delta.iter().rposition(|d| (d - last).abs() > band);
-    let from = moved.map_or(t[0], |k| t[(k + 1).min(t.len() - 1)]);
-    let held = last_t - from;
-    (held >= MIN_HELD_S).then_some(from)
+    let band = STEP_BAND * held.abs();
+    // Signed along the step: starts near 0, never reverses, never overshoots the band.
+    let along = |d: f64| d * held.signum();
+    let starts_at_zero = along(delta[0]).abs() <= band;
+    let one_sided = delta[..n]
+        .iter()
+        .all(|&d| along(d) >= -band && along(d) <= held.abs() + band);
+    if !(starts_at_zero && one_sided) {
+        return None;
+    }
+    let last_out = delta[..n].iter().rposition(|d| (d - held).abs() > band);
+    let from = last_out.map_or(t[0], |k| t[(k + 1).min(n - 1)]);
+    (t[n - 1] - from >= MIN_HELD_S).then_some(from)
 }
 
 /// Shortest held steering for open-loop step metrics \[s\]: ISO 7401 judges the steady
 /// response over the last part of the hold.
 const MIN_HELD_S: f64 = 2.0;
+/// Smallest held angle for open-loop step metrics \[rad\] (0.1°): below it the response is
+/// within the noise of the steady state.
+const MIN_STEP_RAD: f64 = 0.1 * std::f64::consts::PI / 180.0;
+/// Band around the held angle that counts as held, as a fraction of it \[–\] (ISO 7401 asks
+/// for a steady angle; 2 % admits a table's rounding and a little noise).
+const STEP_BAND: f64 = 0.02;
 
 /// `a < b` when both runs have the value (a path metric); `None` otherwise.
 fn less(a: Option<f64>, b: Option<f64>) -> Option<bool> {
@@ -559,4 +600,71 @@ pub fn speed_trace(ts: &TimeSeries) -> Vec<(f64, f64)> {
     let t = ts.column("t_s").unwrap_or_default();
     let u = ts.column("u_mps").unwrap_or_default();
     t.into_iter().zip(u).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::held_from_s;
+
+    /// Samples of `f` every 10 ms over [0, end] s.
+    fn table(end: f64, f: impl Fn(f64) -> f64) -> (Vec<f64>, Vec<f64>) {
+        let t: Vec<f64> = (0..=(end * 100.0).round() as usize)
+            .map(|k| k as f64 * 0.01)
+            .collect();
+        let d = t.iter().map(|&t| f(t)).collect();
+        (t, d)
+    }
+
+    fn ramp_hold(t: f64, at: f64, level: f64) -> f64 {
+        level * ((t - 1.0) / (at - 1.0)).clamp(0.0, 1.0)
+    }
+
+    #[test]
+    fn a_table_step_is_complete_when_it_reaches_its_hold() {
+        let a = 3f64.to_radians();
+        let (t, d) = table(6.0, |t| ramp_hold(t, 1.2, a));
+        let c = held_from_s(&t, &d).unwrap();
+        assert!((c - 1.2).abs() < 0.011, "{c}");
+        // Either sign, and a little noise on the hold.
+        let (t, d) = table(6.0, |t| {
+            -ramp_hold(t, 1.2, a) * (1.0 + 0.015 * (37.0 * t).sin())
+        });
+        let c = held_from_s(&t, &d).unwrap();
+        assert!((c - 1.2).abs() < 0.05, "{c}");
+    }
+
+    #[test]
+    fn inputs_that_are_not_a_step_get_no_completion() {
+        let a = 3f64.to_radians();
+        let cases: [(&str, Box<dyn Fn(f64) -> f64>); 6] = [
+            (
+                "pulse",
+                Box::new(move |t| if (1.0..2.0).contains(&t) { a } else { 0.0 }),
+            ),
+            (
+                "tiny hold",
+                Box::new(move |t| if t < 2.0 { a } else { 1e-5 }),
+            ),
+            ("reversal", Box::new(move |t| if t < 2.0 { a } else { -a })),
+            ("ramp", Box::new(move |t| a * t / 6.0)),
+            (
+                "overshoot",
+                Box::new(move |t| {
+                    if (1.0..1.5).contains(&t) {
+                        2.0 * a
+                    } else {
+                        ramp_hold(t, 1.5, a)
+                    }
+                }),
+            ),
+            ("short hold", Box::new(move |t| ramp_hold(t, 4.5, a))),
+        ];
+        for (name, f) in cases {
+            let (t, d) = table(6.0, f);
+            assert_eq!(held_from_s(&t, &d), None, "{name}");
+        }
+        // Starting away from zero is not a step either.
+        let (t, d) = table(6.0, |t| a + ramp_hold(t, 1.2, a));
+        assert_eq!(held_from_s(&t, &d), None, "offset start");
+    }
 }

@@ -13,23 +13,24 @@
 //!    plant's outputs, which describe the current instant, not the start of the last step);
 //! 2. at the controller's own sample time, the controller (E-drive or M-drive) turns the
 //!    measurements into wheel torques, held between samples (zero-order hold, as an ECU);
-//! 3. every `output_interval_s` a row of the time series is recorded, and the state is checked
-//!    (numerical failure, spin, leaving the course);
+//! 3. every `output_interval_s` a row of the time series is recorded; at every tick the state
+//!    is checked (numerical failure, spin, leaving the course);
 //! 4. the plant steps; the tire-wear integrals are fed from its per-wheel outputs.
 //!
 //! Between calls the simulation rests at a controller tick with step 1 done, so that
 //! [`Simulation::measurements`] shows what the controller is about to see.
 
 use multiaxle_control::{
-    Controller, ControllerParams, DriveController, MDrive, Measurements, WheelTorques,
+    Controller, ControllerParams, DriveController, MDrive, Measurements, MotorHealth, WheelTorques,
 };
-use multiaxle_plant::{Plant, PlantInputs, PlantOutputs, PlantParams};
+use multiaxle_plant::{MotorCondition, MotorFault, Plant, PlantInputs, PlantOutputs, PlantParams};
 use multiaxle_scenario::driver::angle_for_lateral_accel_rad;
 use multiaxle_scenario::optimal::{MAX_DESIGN_SPEED_MPS, MAX_FEEDFORWARD_POINTS};
 use multiaxle_scenario::{
     Driver, DriverContext, DriverInputs, DriverOutput, Scenario, SpeedController, SpeedMode,
     SpeedParams, TimeTable, VehicleWear, WearParams, WearSample, YawFeedForward,
 };
+use multiaxle_scenario::{FaultEvent, FaultKind};
 use multiaxle_tire::TireModel;
 use multiaxle_vehicle::Vehicle;
 
@@ -127,6 +128,13 @@ pub struct Simulation {
     wear_samples: Vec<WearSample>,
     status: Status,
     simulated_s: f64,
+    /// The caller's steering command of the current period (`step_with`), which replaces the
+    /// driver's for the plant and the record during that period only.
+    steer_override: Option<f64>,
+    /// The scenario's motor faults not yet applied, in time order.
+    pending_faults: Vec<FaultEvent>,
+    /// What the controller is told of each wheel's motor.
+    health: [MotorHealth; multiaxle_core::MAX_WHEELS],
 }
 
 impl Simulation {
@@ -161,6 +169,7 @@ impl Simulation {
         driver.speed.preset_force(holding_force_n(vehicle, u0));
         plant.set_forward_speed(u0);
         let n_wheels = plant.outputs().wheels.len();
+        let pending_faults = check_faults(scenario, n_wheels)?;
         let t0 = plant.time_s();
         let mut sim = Self {
             scenario: scenario.clone(),
@@ -202,18 +211,22 @@ impl Simulation {
             wear_samples: vec![WearSample::default(); n_wheels],
             status: Status::Running,
             simulated_s: 0.0,
+            steer_override: None,
+            pending_faults,
+            health: [MotorHealth::Healthy; multiaxle_core::MAX_WHEELS],
             plant,
         };
+        sim.apply_due_faults();
         sim.sample_driver();
         Ok(sim)
     }
 
-    /// Advances one controller period with the built-in driver and controller.
+    /// Advances one controller period with the built-in driver and controller (nothing once
+    /// the run has ended).
     pub fn step(&mut self) -> &Status {
         if self.status == Status::Running {
-            let m = self.measurements();
-            self.torques = self.drive.step(&m);
-            self.observe(&m);
+            self.steer_override = None;
+            self.sample_controller();
             self.run_period();
         }
         &self.status
@@ -221,29 +234,27 @@ impl Simulation {
 
     /// Advances one controller period with the steering and/or the wheel torques supplied by
     /// the caller ("bring your own controller"). The built-in controller still runs on the
-    /// same measurements, so that the reference and M_z channels stay recorded; its torques
-    /// are used only where `inputs` has none. Inputs that are not finite or of the wrong size
+    /// same measurements, so that the reference channels stay recorded (the `mz_*` channels
+    /// are then what it would have applied); its torques are used only where `inputs` has
+    /// none. Inputs that are not finite or of the wrong size
     /// are refused before anything advances.
     pub fn step_with(&mut self, inputs: &ExternalInputs) -> Result<&Status, InputError> {
         if let Status::Ended(o) = &self.status {
             return Err(InputError::Ended(o.clone()));
         }
         check_external(inputs, self.inputs.wheel_torque_nm.len())?;
-        if let Some(steer) = inputs.steer_rad {
-            self.driver_out.road_wheel_rad = steer;
-        }
-        let m = self.measurements();
-        self.torques = self.drive.step(&m);
-        self.observe(&m);
+        self.steer_override = inputs.steer_rad;
+        self.sample_controller();
         if let Some(t) = inputs.torques_nm {
             self.torques.torque_nm[..t.len()].copy_from_slice(t);
         }
-        self.run_period_with_steer(inputs.steer_rad);
+        self.run_period();
         Ok(&self.status)
     }
 
-    /// Steps until scenario time `t_s` \[s\] is reached or the run ends (a communication
-    /// point of a co-simulation).
+    /// Steps whole controller periods until scenario time `t_s` \[s\] is reached or the run
+    /// ends (a communication point of a co-simulation): it stops at the first period boundary
+    /// at or after `t_s`, which [`Simulation::time_s`] then gives.
     pub fn advance_to(&mut self, t_s: f64) -> &Status {
         while self.status == Status::Running && self.time_s() < t_s - 0.5 * self.rates.dt {
             self.step();
@@ -277,11 +288,21 @@ impl Simulation {
         // The ECU measures the angle the actuator has delivered, not the driver's command
         // (SPEC §7): the feed-forward and the reference model must not run ahead of the
         // wheels by the actuator's lag.
-        measurements(
+        let mut m = measurements(
             self.plant.outputs(),
             self.plant.state().steer_rad,
             self.driver_out.drive_force_n,
-        )
+        );
+        for (w, h) in m.wheels.iter_mut().zip(&self.health) {
+            w.motor = *h;
+        }
+        m
+    }
+
+    /// What the controller is told of each wheel's motor (1L, 1R, 2L, …): healthy unless a
+    /// detected fault of the scenario has happened.
+    pub fn motor_health(&self) -> &[MotorHealth] {
+        &self.health[..self.wheel_count()]
     }
 
     /// The signals of the current instant (the controller's as of its last sample).
@@ -291,7 +312,7 @@ impl Simulation {
             t_s: self.time_s(),
             body: &o.body,
             wheels: &o.wheels,
-            delta1_command_rad: self.driver_out.road_wheel_rad,
+            delta1_command_rad: self.steer_command(),
             delta1_delivered_rad: self.plant.state().steer_rad,
             control: self.control,
             lateral_error_m: self.driver_out.lateral_error_m,
@@ -319,11 +340,24 @@ impl Simulation {
         self.kind
     }
 
-    /// Ends the run (at whatever time it stands) and computes its summary and tire wear.
-    pub fn finish(self) -> RunResult {
-        let outcome = match self.status {
-            Status::Ended(o) => o,
-            Status::Running => Outcome::Completed,
+    /// Ends the run and computes its summary and tire wear. A run that has not ended is
+    /// stopped where it stands: the current instant is recorded (with the built-in
+    /// controller's sample there) and the outcome is [`Outcome::Stopped`].
+    pub fn finish(mut self) -> RunResult {
+        let outcome = match &self.status {
+            Status::Ended(o) => o.clone(),
+            Status::Running => {
+                // The instant reached is recorded as `run()` records it: after the
+                // controller's sample there (the simulation rests at a controller tick).
+                self.sample_controller();
+                self.record_and_check();
+                match &self.status {
+                    Status::Ended(o) => o.clone(),
+                    Status::Running => Outcome::Stopped {
+                        time_s: self.time_s(),
+                    },
+                }
+            }
         };
         let wear = self.wear.reports(&WearParams::belted(self.rated_load_n));
         let summary = summarize(
@@ -370,18 +404,29 @@ impl Simulation {
         }
     }
 
-    fn run_period(&mut self) {
-        self.run_period_with_steer(None);
+    /// The built-in controller's sample on the current measurements.
+    fn sample_controller(&mut self) {
+        let m = self.measurements();
+        self.torques = self.drive.step(&m);
+        self.observe(&m);
+    }
+
+    /// The first-axle command to the steering actuator this period \[rad\].
+    fn steer_command(&self) -> f64 {
+        self.steer_override
+            .unwrap_or(self.driver_out.road_wheel_rad)
     }
 
     /// Records and checks the current tick, steps the plant, then does the same for the
-    /// ticks up to the next controller sample, where it stops with the driver sampled.
-    fn run_period_with_steer(&mut self, steer: Option<f64>) {
+    /// ticks up to the next controller sample, where it stops with the driver sampled. The
+    /// last tick of the scenario is handled in full (controller sample if due, record,
+    /// check), so that the run has ended when the period that reaches it returns.
+    fn run_period(&mut self) {
         loop {
             if !self.record_and_check() {
                 return;
             }
-            if self.tick == self.rates.steps {
+            if self.tick >= self.rates.steps {
                 self.status = Status::Ended(Outcome::Completed);
                 return;
             }
@@ -389,12 +434,46 @@ impl Simulation {
                 return;
             }
             self.tick += 1;
+            self.apply_due_faults();
             self.sample_driver();
-            if let Some(s) = steer {
-                self.driver_out.road_wheel_rad = s;
+            let sample_due = self.tick % self.rates.controller == 0;
+            if self.tick == self.rates.steps {
+                if sample_due {
+                    self.sample_controller();
+                }
+                continue;
             }
-            if self.tick % self.rates.controller == 0 {
+            if sample_due {
                 return;
+            }
+        }
+    }
+
+    /// Applies the faults due at the current tick: to the plant always, and to what the
+    /// controller is told when the event is detected.
+    fn apply_due_faults(&mut self) {
+        let now = self.time_s() + 0.5 * self.rates.dt;
+        while let Some(e) = self
+            .pending_faults
+            .first()
+            .copied()
+            .filter(|e| e.at_s < now)
+        {
+            self.pending_faults.remove(0);
+            let fault = match e.kind {
+                FaultKind::ZeroTorque => MotorFault::Failed,
+                FaultKind::Stuck => MotorFault::Stuck,
+                FaultKind::Derated { fraction } => MotorFault::Derated { fraction },
+            };
+            // The wheel index and fraction were checked when the simulation was built.
+            let applied = self.plant.set_motor_fault(e.wheel, Some(fault));
+            if let (true, Ok(c)) = (e.detected, applied) {
+                self.health[e.wheel] = match c {
+                    MotorCondition::Healthy => MotorHealth::Healthy,
+                    MotorCondition::Failed => MotorHealth::Failed,
+                    MotorCondition::Stuck { torque_nm } => MotorHealth::Stuck { torque_nm },
+                    MotorCondition::Derated { fraction } => MotorHealth::Derated { fraction },
+                };
             }
         }
     }
@@ -468,7 +547,7 @@ impl Simulation {
     /// plant refused (a non-finite state).
     fn advance_plant(&mut self) -> bool {
         let n = self.inputs.wheel_torque_nm.len();
-        self.inputs.steer_rad = self.driver_out.road_wheel_rad;
+        self.inputs.steer_rad = self.steer_command();
         self.inputs
             .wheel_torque_nm
             .copy_from_slice(&self.torques.torque_nm[..n]);
@@ -551,6 +630,24 @@ fn drive_controllers(
             Some(edrive),
         ),
     })
+}
+
+/// The scenario's faults in time order (file order among equal times), each naming a wheel
+/// the vehicle has.
+fn check_faults(scenario: &Scenario, wheels: usize) -> Result<Vec<FaultEvent>, RunError> {
+    for (i, e) in scenario.faults.iter().enumerate() {
+        if e.wheel >= wheels {
+            return Err(RunError::Fault(format!(
+                "{}: faults[{i}].wheel is wheel {} of a vehicle with {wheels} wheels ({} axles)",
+                scenario.file,
+                crate::signals::wheel_label(e.wheel),
+                wheels / 2
+            )));
+        }
+    }
+    let mut faults = scenario.faults.clone();
+    faults.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
+    Ok(faults)
 }
 
 /// Sizes are bounded before any work (issue 17): the scenario reader enforces these for

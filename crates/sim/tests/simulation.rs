@@ -21,6 +21,22 @@ fn shipped(name: &str, duration_s: f64) -> Scenario {
     s
 }
 
+/// Bit-identical rows, or a message naming the first row and column that differ.
+fn same_rows(a: &[Vec<f64>], b: &[Vec<f64>]) {
+    assert_eq!(a.len(), b.len(), "row count");
+    let cols = multiaxle_sim::signals::columns(16);
+    for (k, (ra, rb)) in a.iter().zip(b).enumerate() {
+        assert_eq!(ra.len(), rb.len(), "row {k} length");
+        for (c, (x, y)) in ra.iter().zip(rb).enumerate() {
+            assert!(
+                x.to_bits() == y.to_bits(),
+                "row {k} column {}: {x} vs {y}",
+                cols.get(c).map_or("?", |s| s.as_str())
+            );
+        }
+    }
+}
+
 const STEP_40: &str = "name = \"t\"\nduration_s = 1.5\ninitial_speed_kmh = 40.0\n\
     output_interval_s = 0.01\n[road]\nmu = 0.8\n[maneuver]\nkind = \"step_steer\"\n\
     angle_deg = 6.0\nstart_time_s = 0.3\nramp_time_s = 0.2\n";
@@ -51,7 +67,8 @@ fn own_controller_reproduces_step(kind: ControllerKind, sc: &Scenario) {
     let external = sim.finish();
     let builtin = run(sc, &v, kind, &RunOptions::default()).unwrap();
     assert_eq!(external.summary, builtin.summary);
-    assert_eq!(external.timeseries, builtin.timeseries);
+    assert_eq!(external.timeseries.columns, builtin.timeseries.columns);
+    same_rows(&external.timeseries.rows, &builtin.timeseries.rows);
 }
 
 #[test]
@@ -242,4 +259,191 @@ fn an_open_loop_table_step_gets_the_step_metrics_and_no_path_metrics() {
     }
     let json = serde_json::to_string(&a.summary).unwrap();
     assert!(!json.contains("lateral_error"), "{json}");
+}
+
+#[test]
+fn caller_torques_are_what_the_plant_gets() {
+    // Zero wheel torques from the caller: the motors deliver none and the vehicle coasts down
+    // faster than under the built-in controller, which holds the pedal.
+    let v = Vehicle::builtin("paper-8x8").unwrap();
+    let sc = shipped("dlc-80kmh-mu08.toml", 3.0);
+    let mut sim = Simulation::new(&sc, &v, ControllerKind::Edrive, &RunOptions::default()).unwrap();
+    let zero = vec![0.0; sim.wheel_count()];
+    while sim.status() == &Status::Running {
+        sim.step_with(&ExternalInputs {
+            steer_rad: None,
+            torques_nm: Some(&zero),
+        })
+        .unwrap();
+    }
+    let coast = sim.finish();
+    let held = run(&sc, &v, ControllerKind::Edrive, &RunOptions::default()).unwrap();
+    let u =
+        |r: &multiaxle_sim::run::RunResult| *r.timeseries.column("u_mps").unwrap().last().unwrap();
+    assert!(u(&coast) < u(&held) - 0.05, "{} vs {}", u(&coast), u(&held));
+    let t = coast.timeseries.column("t_s").unwrap();
+    for name in multiaxle_sim::signals::columns(16)
+        .iter()
+        .filter(|c| c.starts_with("torque_nm_"))
+    {
+        let col = coast.timeseries.column(name).unwrap();
+        for (k, x) in col.iter().enumerate().filter(|(k, _)| t[*k] > 0.5) {
+            assert!(x.abs() < 1e-6, "{name} = {x} N·m at {} s", t[k]);
+        }
+    }
+}
+
+/// The 40 km/h step of `STEP_40`, recorded every plant step.
+fn step_40_fine() -> Scenario {
+    scenario(&STEP_40.replace("output_interval_s = 0.01", "output_interval_s = 0.002"))
+}
+
+#[test]
+fn a_caller_steering_override_lasts_one_period() {
+    let v = Vehicle::builtin("paper-8x8").unwrap();
+    let mut sim = Simulation::new(
+        &step_40_fine(),
+        &v,
+        ControllerKind::Edrive,
+        &RunOptions::default(),
+    )
+    .unwrap();
+    sim.advance_to(0.6);
+    sim.step_with(&ExternalInputs {
+        steer_rad: Some(0.0),
+        torques_nm: None,
+    })
+    .unwrap();
+    sim.step();
+    let r = sim.finish();
+    let (t, cmd) = (
+        r.timeseries.column("t_s").unwrap(),
+        r.timeseries.column("delta1_rad").unwrap(),
+    );
+    // The step program holds 6° from 0.5 s on: the override holds for [0.60, 0.61) only.
+    let step = 6f64.to_radians();
+    for k in 0..t.len() {
+        let want = if (0.6 - 1e-9..0.61 - 1e-9).contains(&t[k]) {
+            0.0
+        } else if t[k] >= 0.5 {
+            step
+        } else {
+            cmd[k]
+        };
+        assert!(
+            (cmd[k] - want).abs() < 1e-12,
+            "δ₁ = {} at {} s, want {want}",
+            cmd[k],
+            t[k]
+        );
+    }
+}
+
+#[test]
+fn stepping_to_the_end_is_the_run_and_stopping_early_says_so() {
+    let v = Vehicle::builtin("paper-8x8").unwrap();
+    let sc = step_40_fine();
+    let whole = run(&sc, &v, ControllerKind::Edrive, &RunOptions::default()).unwrap();
+    let mut sim = Simulation::new(&sc, &v, ControllerKind::Edrive, &RunOptions::default()).unwrap();
+    assert_eq!(
+        sim.advance_to(sc.duration_s),
+        &Status::Ended(Outcome::Completed)
+    );
+    let stepped = sim.finish();
+    assert_eq!(stepped.summary, whole.summary);
+    same_rows(&stepped.timeseries.rows, &whole.timeseries.rows);
+
+    let mut sim = Simulation::new(&sc, &v, ControllerKind::Edrive, &RunOptions::default()).unwrap();
+    sim.advance_to(0.2);
+    let early = sim.finish();
+    assert_eq!(early.summary.outcome, Outcome::Stopped { time_s: 0.2 });
+    let t = early.timeseries.column("t_s").unwrap();
+    assert_eq!(*t.last().unwrap(), 0.2, "the instant reached is recorded");
+    same_rows(&early.timeseries.rows, &whole.timeseries.rows[..t.len()]);
+}
+
+/// `STEP_40` with one fault at 0.8 s on wheel 3L.
+fn with_fault(kind: &str, detected: bool) -> Scenario {
+    scenario(&format!(
+        "{STEP_40}[[faults]]\nwheel = \"3l\"\nat_s = 0.8\n{kind}\ndetected = {detected}\n"
+    ))
+}
+
+#[test]
+fn a_scenario_fault_acts_on_the_plant_from_its_time_and_the_controller_is_told() {
+    let v = Vehicle::builtin("paper-8x8").unwrap();
+    let wheel = 4; // 3L
+    for detected in [true, false] {
+        let sc = with_fault("kind = \"zero_torque\"", detected);
+        let mut sim =
+            Simulation::new(&sc, &v, ControllerKind::Edrive, &RunOptions::default()).unwrap();
+        sim.advance_to(0.79);
+        assert!(sim.plant().outputs().wheels[wheel].torque_nm.abs() > 1.0);
+        assert_eq!(
+            sim.motor_health()[wheel],
+            multiaxle_control::MotorHealth::Healthy
+        );
+        sim.advance_to(0.81);
+        let told = sim.motor_health()[wheel];
+        assert_eq!(
+            told == multiaxle_control::MotorHealth::Failed,
+            detected,
+            "detected {detected}"
+        );
+        if detected {
+            assert_eq!(
+                sim.torques_nm()[wheel],
+                0.0,
+                "the controller commands nothing there"
+            );
+        } else {
+            assert!(
+                sim.torques_nm()[wheel].abs() > 1.0,
+                "an untold controller still commands it"
+            );
+        }
+        let r = {
+            sim.advance_to(10.0);
+            sim.finish()
+        };
+        let (t, tq) = (
+            r.timeseries.column("t_s").unwrap(),
+            r.timeseries.column("torque_nm_3l").unwrap(),
+        );
+        for k in 0..t.len() {
+            if t[k] > 0.8 + 1e-9 {
+                assert_eq!(tq[k], 0.0, "torque at {} s", t[k]);
+            } else if t[k] > 0.1 {
+                assert!(tq[k].abs() > 1.0, "torque at {} s", t[k]);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_stuck_motor_holds_its_torque_and_a_fault_off_the_vehicle_is_refused() {
+    let v = Vehicle::builtin("paper-8x8").unwrap();
+    let sc = with_fault("kind = \"stuck\"", true);
+    let mut sim = Simulation::new(&sc, &v, ControllerKind::Edrive, &RunOptions::default()).unwrap();
+    sim.advance_to(0.8);
+    sim.step();
+    let stuck = sim.plant().outputs().wheels[4].torque_nm;
+    assert!(matches!(
+        sim.motor_health()[4],
+        multiaxle_control::MotorHealth::Stuck { torque_nm } if torque_nm.abs() > 1.0
+    ));
+    sim.advance_to(1.4);
+    assert_eq!(sim.plant().outputs().wheels[4].torque_nm, stuck);
+
+    let car = Vehicle::builtin("car-2axle").unwrap();
+    let off = scenario(&format!(
+        "{STEP_40}[[faults]]\nwheel = \"5r\"\nat_s = 0.8\nkind = \"zero_torque\"\n"
+    ));
+    let e =
+        Simulation::new(&off, &car, ControllerKind::Edrive, &RunOptions::default()).unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.contains("faults[0].wheel") && text.contains("test.toml"),
+        "{text}"
+    );
 }

@@ -308,6 +308,7 @@ pub fn execute(plan: &Plan, id: usize) -> String {
         RunEnd::Ran(s) => {
             let (status, kind, time, reason) = match &s.outcome {
                 Outcome::Completed => ("completed", "", String::new(), String::new()),
+                Outcome::Stopped { time_s } => ("stopped", "", num(*time_s), String::new()),
                 Outcome::Failed {
                     kind,
                     time_s,

@@ -53,10 +53,7 @@ fn sig(v: f64) -> Value {
 }
 
 fn outcome_text(o: &Outcome) -> String {
-    match o {
-        Outcome::Completed => "completed".into(),
-        Outcome::Failed { time_s, reason, .. } => format!("stopped at {time_s:.2} s: {reason}"),
-    }
+    o.text()
 }
 
 /// Lowest speed from which the uncontrolled yaw gain stays above u/L_1k up to the table's end.

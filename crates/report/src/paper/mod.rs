@@ -185,10 +185,7 @@ fn strip_xml_prolog(svg: &str) -> String {
 }
 
 fn outcome_text(o: &Outcome) -> String {
-    match o {
-        Outcome::Completed => "completed".into(),
-        Outcome::Failed { time_s, reason, .. } => format!("stopped at {time_s:.2} s: {reason}"),
-    }
+    o.text()
 }
 
 fn f3(v: f64) -> String {
@@ -650,6 +647,7 @@ fn fig11_replay(
     const REL: &str = "data/fig11_replay.html";
     let stopped = |r: &multiaxle_sim::run::RunResult| match &r.summary.outcome {
         Outcome::Failed { time_s, reason, .. } => Some((*time_s, reason.clone())),
+        Outcome::Stopped { time_s } => Some((*time_s, "stopped by the caller".into())),
         Outcome::Completed => None,
     };
     let (se, sm) = (stopped(&d.edrive), stopped(&d.mdrive));
