@@ -180,10 +180,100 @@ fn progress_bar(message: &str) -> indicatif::ProgressBar {
 
 /// Most vertical loads `tire curves --fz` takes: each load is a set of curves in every plot.
 pub const MAX_CURVE_LOADS: usize = 16;
+/// Most inclination angles `tire curves --camber-deg` takes: each multiplies the curve sets.
+pub const MAX_CURVE_CAMBERS: usize = 8;
+/// Most points `tire curves` evaluates over all loads and cambers (each is a CSV row and a
+/// plotted point; 250,000 rows are about 25 MB of CSV).
+pub const MAX_CURVE_POINTS: usize = 250_000;
+/// Largest |κ| `tire curves --kappa` sweeps \[–\] (κ = −1 is a locked wheel; a spinning
+/// wheel can exceed +1).
+pub const MAX_CURVE_KAPPA: f64 = 10.0;
+/// Largest |α| `tire curves --alpha-deg` sweeps \[deg\] (the models clamp α to ±90°).
+pub const MAX_CURVE_ALPHA_DEG: f64 = 90.0;
+/// Largest |γ| `tire curves --camber-deg` takes \[deg\].
+pub const MAX_CURVE_CAMBER_DEG: f64 = 30.0;
 
-/// `multiaxle tire curves`.
-pub fn tire_curves(tire: &str, fz: &[f64], mu: f64, out: &Path) -> Result<(), String> {
-    let (name, model) = load_tire(tire)?;
+/// Arguments of `multiaxle tire curves`.
+#[derive(clap::Args)]
+pub struct TireCurvesArgs {
+    /// A built-in tire name, a TOML tire file or a .tir (Magic Formula) file.
+    #[arg(long, default_value = "heavy-ua")]
+    pub tire: String,
+    /// Vertical loads in N, comma separated (at most 16).
+    #[arg(long, default_value = "20000,40000,60000", value_delimiter = ',')]
+    pub fz: Vec<f64>,
+    /// Road friction coefficient μ, in (0, 1.5]. Without it the tire is shown as written:
+    /// at its own nominal friction μ₀, where every model reproduces its parameters unchanged.
+    /// A road μ scales each model's friction by μ/μ₀, as a simulation does with the road's
+    /// μ: UA and Fiala scale UMAX and UMIN (μ₀ = the peak of their pure-lateral curve at the
+    /// rated load); the Magic Formula scales LMUX and LMUY (μ₀ = PDY1·LMUY of the .tir, so
+    /// its forces scale by μ/(PDY1·LMUY)); the linear tire has no friction limit and ignores
+    /// μ. See docs/tires.md.
+    #[arg(long)]
+    pub mu: Option<f64>,
+    /// Slip ratios κ of the pure longitudinal sweep as START:STOP:STEP (within ±10); the
+    /// combined grid spans the same range.
+    #[arg(long, default_value = "-1:1:0.01", allow_hyphen_values = true)]
+    pub kappa: String,
+    /// Slip angles α of the pure lateral sweep in degrees as START:STOP:STEP (within ±90);
+    /// the combined grid spans the same range.
+    #[arg(long, default_value = "-20:20:0.25", allow_hyphen_values = true)]
+    pub alpha_deg: String,
+    /// κ spacing of the combined-slip grid.
+    #[arg(long, default_value_t = 0.02)]
+    pub combined_kappa_step: f64,
+    /// α spacing of the combined-slip grid in degrees.
+    #[arg(long, default_value_t = 2.5)]
+    pub combined_alpha_step_deg: f64,
+    /// Inclination (camber) angles γ in degrees, comma separated (at most 8, within ±30), ISO
+    /// sign: γ > 0 when the wheel top leans toward −y (to the right); every sweep is made at
+    /// each.
+    #[arg(
+        long,
+        default_value = "0",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    pub camber_deg: Vec<f64>,
+    /// Output folder (written whole: a staging folder renamed into place).
+    #[arg(long, default_value = "out/tire")]
+    pub out: PathBuf,
+}
+
+/// A `START:STOP:STEP` range of option `option`, checked to lie within ±`limit`; `scale`
+/// converts it to the unit the sweep uses (degrees to radians).
+fn curve_range(
+    option: &str,
+    text: &str,
+    limit: f64,
+    scale: f64,
+) -> Result<multiaxle_tire::SweepRange, String> {
+    let bad = |why: String| format!("{option}: range `{text}`: {why}");
+    let parts: Vec<&str> = text.split(':').collect();
+    let [a, b, c] = parts.as_slice() else {
+        return Err(bad("expected START:STOP:STEP, e.g. -1:1:0.01".into()));
+    };
+    let num = |s: &str, what: &str| -> Result<f64, String> {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| bad(format!("{what} `{s}` is not a number")))
+    };
+    let r = multiaxle_tire::SweepRange {
+        start: num(a, "START")?,
+        stop: num(b, "STOP")?,
+        step: num(c, "STEP")?,
+    };
+    r.check(-limit, limit).map_err(bad)?;
+    Ok(multiaxle_tire::SweepRange {
+        start: r.start * scale,
+        stop: r.stop * scale,
+        step: r.step * scale,
+    })
+}
+
+/// The sweep grid of `tire curves`, every option checked before any work.
+fn curve_grid(args: &TireCurvesArgs) -> Result<multiaxle_tire::CurveGrid, String> {
+    let fz = &args.fz;
     if fz.len() > MAX_CURVE_LOADS {
         return Err(format!(
             "--fz: at most {MAX_CURVE_LOADS} loads, got {}",
@@ -195,13 +285,86 @@ pub fn tire_curves(tire: &str, fz: &[f64], mu: f64, out: &Path) -> Result<(), St
             "--fz: every load must be a number > 0 N, got {fz:?}"
         ));
     }
-    if !(mu.is_finite() && mu > 0.0 && mu <= 1.5) {
-        return Err(format!("--mu: must be in (0, 1.5], got {mu}"));
+    if let Some(mu) = args.mu {
+        if !(mu.is_finite() && mu > 0.0 && mu <= 1.5) {
+            return Err(format!("--mu: must be in (0, 1.5], got {mu}"));
+        }
     }
-    let points = multiaxle_tire::curves::sweep(&model, fz, mu);
-    for p in multiaxle_report::tire_curves::write_curves(out, &points, &name, mu)
-        .map_err(|e| e.to_string())?
+    let cambers = &args.camber_deg;
+    if cambers.is_empty() || cambers.len() > MAX_CURVE_CAMBERS {
+        return Err(format!(
+            "--camber-deg: 1 to at most {MAX_CURVE_CAMBERS} angles, got {}",
+            cambers.len()
+        ));
+    }
+    if let Some(g) = cambers
+        .iter()
+        .find(|g| !(g.is_finite() && g.abs() <= MAX_CURVE_CAMBER_DEG))
     {
+        return Err(format!(
+            "--camber-deg: every angle must lie within ±{MAX_CURVE_CAMBER_DEG}°, got {g}"
+        ));
+    }
+    let step = |option: &str, v: f64| -> Result<(), String> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(format!("{option}: must be a number > 0, got {v}"))
+        }
+    };
+    step("--combined-kappa-step", args.combined_kappa_step)?;
+    step("--combined-alpha-step-deg", args.combined_alpha_step_deg)?;
+    let grid = multiaxle_tire::CurveGrid {
+        kappa: curve_range("--kappa", &args.kappa, MAX_CURVE_KAPPA, 1.0)?,
+        alpha_rad: curve_range(
+            "--alpha-deg",
+            &args.alpha_deg,
+            MAX_CURVE_ALPHA_DEG,
+            1f64.to_radians(),
+        )?,
+        combined_kappa_step: args.combined_kappa_step,
+        combined_alpha_step_rad: args.combined_alpha_step_deg.to_radians(),
+        gamma_rad: cambers.iter().map(|g| g.to_radians()).collect(),
+        mu: args.mu,
+    };
+    let n = grid.point_count(fz.len());
+    if n > MAX_CURVE_POINTS {
+        return Err(format!(
+            "--fz/--camber-deg/--kappa/--alpha-deg/--combined-*-step: {n} points asked for, at most {MAX_CURVE_POINTS}: use fewer loads or cambers, narrower ranges or larger steps"
+        ));
+    }
+    Ok(grid)
+}
+
+/// `multiaxle tire curves`.
+pub fn tire_curves(args: &TireCurvesArgs) -> Result<(), String> {
+    let grid = curve_grid(args)?;
+    let (name, model) = load_tire(&args.tire)?;
+    let friction = match (grid.mu, multiaxle_tire::mu_nominal(&model)) {
+        (Some(m), _) => format!("road μ = {m}"),
+        (None, Some(m0)) => format!("as written, μ₀ = {m0:.3}"),
+        (None, None) => "as written, no friction limit".to_string(),
+    };
+    match (grid.mu, multiaxle_tire::mu_nominal(&model)) {
+        (Some(m), Some(m0)) => println!(
+            "{name}: road μ = {m}: friction scaled by μ/μ₀ = {:.4} (μ₀ = {m0:.4})",
+            m / m0
+        ),
+        (None, Some(m0)) => println!(
+            "{name}: as written (μ₀ = {m0:.4}); pass --mu to see it on a road of another friction"
+        ),
+        (_, None) => println!("{name}: linear tire, no friction limit (μ has no effect)"),
+    }
+    let points = multiaxle_tire::sweep_grid(&model, &args.fz, &grid);
+    // Written whole into a staging folder and renamed into place, as `simulate` does.
+    let staged = multiaxle_report::StagedDir::new(&args.out, "tire_curves.csv")
+        .map_err(|e| e.to_string())?;
+    let written =
+        multiaxle_report::tire_curves::write_curves(staged.path(), &points, &name, &friction)
+            .map_err(|e| e.to_string())?;
+    let written: Vec<PathBuf> = written.iter().map(|p| staged.final_path(p)).collect();
+    staged.commit().map_err(|e| e.to_string())?;
+    for p in &written {
         println!("wrote {}", p.display());
     }
     Ok(())

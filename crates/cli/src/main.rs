@@ -91,20 +91,7 @@ enum Command {
 #[derive(Subcommand)]
 enum TireCommand {
     /// Force curves of a tire: pure longitudinal, pure lateral and combined slip.
-    Curves {
-        /// A built-in tire name, a TOML tire file or a .tir (Magic Formula) file.
-        #[arg(long, default_value = "heavy-ua")]
-        tire: String,
-        /// Vertical loads in N, comma separated.
-        #[arg(long, default_value = "20000,40000,60000", value_delimiter = ',')]
-        fz: Vec<f64>,
-        /// Road friction coefficient.
-        #[arg(long, default_value_t = 0.8)]
-        mu: f64,
-        /// Output folder.
-        #[arg(long, default_value = "out/tire")]
-        out: PathBuf,
-    },
+    Curves(commands::TireCurvesArgs),
 }
 
 #[derive(Subcommand)]
@@ -151,8 +138,8 @@ fn main() -> ExitCode {
             scenario.as_deref(),
         ),
         Command::Tire {
-            command: TireCommand::Curves { tire, fz, mu, out },
-        } => commands::tire_curves(&tire, &fz, mu, &out),
+            command: TireCommand::Curves(args),
+        } => commands::tire_curves(&args),
         Command::Vehicle {
             command: VehicleCommand::Check { file },
         } => commands::vehicle_check(&file),

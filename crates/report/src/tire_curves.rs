@@ -1,5 +1,5 @@
 //! Tire characteristic curves: `tire_curves.csv` and the plots Fx–κ, Fy–α and the
-//! combined-slip force envelope, from [`multiaxle_tire::curves::sweep`].
+//! combined-slip force envelope, from [`multiaxle_tire::curves::sweep_grid`].
 
 use std::path::{Path, PathBuf};
 
@@ -8,16 +8,23 @@ use multiaxle_tire::curves::{CurvePoint, SweepKind};
 use crate::plot::{render_panels_svg, Chart, Series};
 use crate::{write_atomic, OutputError};
 
-/// The CSV text: `sweep, fz_n, kappa, alpha_rad, fx_n, fy_n, mz_nm`.
+/// The CSV header of [`curves_csv`].
+pub const CURVES_HEADER: &str = "sweep,fz_n,kappa,alpha_rad,gamma_rad,mu,fx_n,fy_n,mz_nm";
+
+/// The CSV text: `sweep, fz_n, kappa, alpha_rad, gamma_rad, mu, fx_n, fy_n, mz_nm` (SI; γ in
+/// ISO sign, μ the friction the model was evaluated at).
 pub fn curves_csv(points: &[CurvePoint]) -> String {
-    let mut s = String::from("sweep,fz_n,kappa,alpha_rad,fx_n,fy_n,mz_nm\n");
+    let mut s = String::from(CURVES_HEADER);
+    s.push('\n');
     for p in points {
         s.push_str(&format!(
-            "{},{},{:.6},{:.6},{:.6e},{:.6e},{:.6e}\n",
+            "{},{},{:.6},{:.6},{:.6},{},{:.6e},{:.6e},{:.6e}\n",
             p.sweep.name(),
             p.fz_n,
             p.kappa,
             p.alpha_rad,
+            p.gamma_rad,
+            p.mu,
             p.fx_n,
             p.fy_n,
             p.mz_nm
@@ -26,52 +33,63 @@ pub fn curves_csv(points: &[CurvePoint]) -> String {
     s
 }
 
-fn loads(points: &[CurvePoint]) -> Vec<f64> {
-    let mut l: Vec<f64> = Vec::new();
+/// The distinct (load, inclination) pairs in the order they first appear.
+fn curve_sets(points: &[CurvePoint]) -> Vec<(f64, f64)> {
+    let mut l: Vec<(f64, f64)> = Vec::new();
     for p in points {
-        if !l.contains(&p.fz_n) {
-            l.push(p.fz_n);
+        if !l.contains(&(p.fz_n, p.gamma_rad)) {
+            l.push((p.fz_n, p.gamma_rad));
         }
     }
     l
 }
 
 /// The three charts: pure longitudinal, pure lateral, combined envelope (F_y against F_x).
-pub fn curves_charts(points: &[CurvePoint], tire_name: &str, mu: f64) -> Vec<Chart> {
-    let fzs = loads(points);
+/// `friction` says how the road friction was set, e.g. `as written (μ₀ = 0.93)` or
+/// `road μ = 0.6`; it goes into every title.
+pub fn curves_charts(points: &[CurvePoint], tire_name: &str, friction: &str) -> Vec<Chart> {
+    let sets = curve_sets(points);
+    let several_cambers = sets.iter().any(|s| s.1 != sets[0].1);
+    let label = |(fz, gamma): (f64, f64)| {
+        if several_cambers {
+            format!(
+                "F_z = {:.0} kN, γ = {:.1}°",
+                fz / 1000.0,
+                gamma.to_degrees()
+            )
+        } else {
+            format!("F_z = {:.0} kN", fz / 1000.0)
+        }
+    };
+    let of = |kind: SweepKind, set: (f64, f64)| {
+        points
+            .iter()
+            .filter(move |p| p.sweep == kind && (p.fz_n, p.gamma_rad) == set)
+    };
     let series = |kind: SweepKind, f: fn(&CurvePoint) -> (f64, f64)| -> Vec<Series> {
-        fzs.iter()
-            .map(|&fz| {
-                let pts = points
-                    .iter()
-                    .filter(|p| p.sweep == kind && p.fz_n == fz)
-                    .map(f)
-                    .collect();
-                Series::line(format!("F_z = {:.0} kN", fz / 1000.0), pts)
-            })
+        sets.iter()
+            .map(|&set| Series::line(label(set), of(kind, set).map(f).collect()))
             .collect()
     };
-    let envelope: Vec<Series> = fzs
+    let envelope: Vec<Series> = sets
         .iter()
-        .map(|&fz| {
-            let pts = points
-                .iter()
-                .filter(|p| p.sweep == SweepKind::Combined && p.fz_n == fz)
+        .map(|&set| {
+            let pts = of(SweepKind::Combined, set)
                 .map(|p| (p.fx_n / 1000.0, p.fy_n / 1000.0))
                 .collect();
-            Series::points(format!("F_z = {:.0} kN", fz / 1000.0), pts)
+            Series::points(label(set), pts)
         })
         .collect();
     vec![
         Chart {
-            title: format!("{tire_name}: longitudinal force, pure slip (μ = {mu})"),
+            title: format!("{tire_name}: longitudinal force, pure slip ({friction})"),
             x_label: "slip ratio κ [–]".into(),
             y_label: "F_x [kN]".into(),
             series: series(SweepKind::PureLongitudinal, |p| (p.kappa, p.fx_n / 1000.0)),
             y_range: None,
         },
         Chart {
-            title: format!("{tire_name}: lateral force, pure slip (μ = {mu})"),
+            title: format!("{tire_name}: lateral force, pure slip ({friction})"),
             x_label: "slip angle α [deg]".into(),
             y_label: "F_y [kN]".into(),
             series: series(SweepKind::PureLateral, |p| {
@@ -80,7 +98,7 @@ pub fn curves_charts(points: &[CurvePoint], tire_name: &str, mu: f64) -> Vec<Cha
             y_range: None,
         },
         Chart {
-            title: format!("{tire_name}: combined-slip forces (μ = {mu})"),
+            title: format!("{tire_name}: combined-slip forces ({friction})"),
             x_label: "F_x [kN]".into(),
             y_label: "F_y [kN]".into(),
             series: envelope,
@@ -90,21 +108,21 @@ pub fn curves_charts(points: &[CurvePoint], tire_name: &str, mu: f64) -> Vec<Cha
 }
 
 /// Writes `dir/tire_curves.csv` and `dir/tire_curves.svg`; returns the paths written.
+/// `friction` as for [`curves_charts`].
 pub fn write_curves(
     dir: &Path,
     points: &[CurvePoint],
     tire_name: &str,
-    mu: f64,
+    friction: &str,
 ) -> Result<Vec<PathBuf>, OutputError> {
     let csv = dir.join("tire_curves.csv");
     write_atomic(&csv, curves_csv(points).as_bytes())?;
     let svg = dir.join("tire_curves.svg");
-    let text = render_panels_svg(&curves_charts(points, tire_name, mu), 1, 900, 1500).map_err(
-        |message| OutputError::Content {
+    let text = render_panels_svg(&curves_charts(points, tire_name, friction), 1, 900, 1500)
+        .map_err(|message| OutputError::Content {
             path: svg.clone(),
             message,
-        },
-    )?;
+        })?;
     write_atomic(&svg, text.as_bytes())?;
     Ok(vec![csv, svg])
 }

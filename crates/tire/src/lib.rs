@@ -41,7 +41,7 @@ pub mod mf52;
 pub mod tir;
 pub mod ua;
 
-pub use curves::{sweep, CurvePoint, SweepKind};
+pub use curves::{sweep, sweep_grid, CurveGrid, CurvePoint, SweepKind, SweepRange};
 pub use fiala::FialaTire;
 pub use mf52::MagicFormula;
 pub use ua::UaTire;
