@@ -15,6 +15,10 @@ pub struct BenchArgs {
 
 /// Runs `multiaxle bench`.
 pub fn run(args: &BenchArgs) -> Result<(), String> {
+    // The standard runs use the default vehicle: check it as a run would before timing.
+    let name = multiaxle_vehicle::DEFAULT_VEHICLE;
+    let vehicle = multiaxle_vehicle::Vehicle::builtin(name).map_err(|e| e.to_string())?;
+    multiaxle_sim::assemble::check_buildable(name, &vehicle).map_err(|e| e.to_string())?;
     let mut results = Vec::new();
     for case in standard_cases() {
         if !args.json {

@@ -5,11 +5,14 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use multiaxle_report::gains::{gains_table, parse_speed_range, write_gains};
-use multiaxle_vehicle::{Vehicle, BUILTINS};
+use multiaxle_vehicle::{Vehicle, BUILTINS, DEFAULT_PLANT_STEP_S, MAX_RATE_TIMES_STEP};
 
 /// `multiaxle gains`.
 pub fn gains(vehicle: &str, speeds: &str, out: &Path) -> Result<Vec<PathBuf>, String> {
     let v = Vehicle::from_name_or_path(vehicle).map_err(|e| e.to_string())?;
+    // What a run would refuse is refused here too, naming the file and field, before the
+    // gains are computed.
+    multiaxle_sim::assemble::check_buildable(vehicle, &v).map_err(|e| e.to_string())?;
     let speeds = parse_speed_range(speeds)?;
     let params =
         multiaxle_sim::assemble::controller_params(&v).map_err(|e| format!("{}: {e}", v.name()))?;
@@ -401,12 +404,40 @@ fn load_tire(tire: &str) -> Result<(String, multiaxle_tire::Tire), String> {
     Ok((name, model))
 }
 
+/// |K| below which `vehicle check` calls a vehicle neutral \[s²/m²\]: then K·u² < 0.05 % at
+/// 250 km/h, the highest speed a scenario may ask for, so the yaw-rate gain
+/// u / (L_eq (1 + K u²)) (SPEC §3) is within 0.05 % of the neutral one at every speed, and
+/// the characteristic or critical speed 1/√|K| exceeds 11,000 km/h.
+pub const NEUTRAL_STABILITY_FACTOR_S2_PER_M2: f64 = 1e-7;
+
+/// Share of [`MAX_RATE_TIMES_STEP`] above which `vehicle check` warns that the fastest mode
+/// is near the limit \[–\]: a little stiffer or lighter and the file would be refused.
+pub const MODE_RATE_WARNING_SHARE: f64 = 0.7;
+
 /// `multiaxle vehicle check`.
 pub fn vehicle_check(file: &str) -> Result<(), String> {
     let v = Vehicle::from_name_or_path(file).map_err(|e| e.to_string())?;
     multiaxle_sim::assemble::check_buildable(file, &v).map_err(|e| e.to_string())?;
     print!("{}", describe(&v));
+    if let Some(w) = mode_warning(&v) {
+        eprintln!("warning: {file}: {w}");
+    }
     Ok(())
+}
+
+/// A warning when the vehicle's fastest mode has |λ|·h above [`MODE_RATE_WARNING_SHARE`] of
+/// [`MAX_RATE_TIMES_STEP`] at the default plant step, naming the mode and its field.
+pub fn mode_warning(v: &Vehicle) -> Option<String> {
+    let mode = v.fastest_mode();
+    let lh = mode.rate_per_s * DEFAULT_PLANT_STEP_S;
+    (lh > MODE_RATE_WARNING_SHARE * MAX_RATE_TIMES_STEP).then(|| {
+        format!(
+            "field `{}`: the {} has |λ|·h = {lh:.3} at the plant step {DEFAULT_PLANT_STEP_S} s, {:.0} % of the limit {MAX_RATE_TIMES_STEP}; a little stiffer or lighter and the file is refused (a run's accuracy also suffers near the limit)",
+            mode.field,
+            mode.mode,
+            100.0 * lh / MAX_RATE_TIMES_STEP
+        )
+    })
 }
 
 /// `multiaxle vehicle show`.
@@ -469,33 +500,45 @@ pub fn describe(v: &Vehicle) -> String {
         lin.equivalent_wheelbase_m()
     );
     let k = lin.stability_factor_s2_per_m2();
-    let kind = if k < 0.0 {
-        "oversteer"
-    } else if k > 0.0 {
-        "understeer"
+    if k.abs() < NEUTRAL_STABILITY_FACTOR_S2_PER_M2 {
+        // A characteristic or critical speed of thousands of km/h is rounding, not a
+        // property of the vehicle.
+        let _ = writeln!(
+            s,
+            "stability factor K           {k:.4e} s²/m² (neutral: |K| < {NEUTRAL_STABILITY_FACTOR_S2_PER_M2:e}, K·u² < 0.05 % at 250 km/h)"
+        );
     } else {
-        "neutral"
-    };
-    let _ = writeln!(s, "stability factor K           {k:.4e} s²/m² ({kind})");
-    match (lin.critical_speed_mps(), lin.characteristic_speed_mps()) {
-        (Some(u), _) => {
-            let _ = writeln!(
-                s,
-                "critical speed               {:.2} m/s = {:.1} km/h",
-                u,
-                u * 3.6
-            );
+        let kind = if k < 0.0 { "oversteer" } else { "understeer" };
+        let _ = writeln!(s, "stability factor K           {k:.4e} s²/m² ({kind})");
+        match (lin.critical_speed_mps(), lin.characteristic_speed_mps()) {
+            (Some(u), _) => {
+                let _ = writeln!(
+                    s,
+                    "critical speed               {:.2} m/s = {:.1} km/h",
+                    u,
+                    u * 3.6
+                );
+            }
+            (_, Some(u)) => {
+                let _ = writeln!(
+                    s,
+                    "characteristic speed         {:.2} m/s = {:.1} km/h",
+                    u,
+                    u * 3.6
+                );
+            }
+            _ => {}
         }
-        (_, Some(u)) => {
-            let _ = writeln!(
-                s,
-                "characteristic speed         {:.2} m/s = {:.1} km/h",
-                u,
-                u * 3.6
-            );
-        }
-        _ => {}
     }
+    let mode = v.fastest_mode();
+    let _ = writeln!(
+        s,
+        "fastest mode                 {}: {:.1} rad/s, |λ|·h = {:.3} at h = {} s (limit {MAX_RATE_TIMES_STEP})",
+        mode.mode,
+        mode.rate_per_s,
+        mode.rate_per_s * DEFAULT_PLANT_STEP_S,
+        DEFAULT_PLANT_STEP_S
+    );
     let _ = writeln!(s, "\naxle  x from CG [m]  L_ik [m]  ratio ρ  static load/wheel [N]  (share of m·g)  C_axle [N/rad]");
     let weight = v.total_mass_kg * g;
     let xk = v.axles[v.reference_axle].x_m;

@@ -19,7 +19,14 @@ pub fn run(args: &PaperArgs) -> Result<(), String> {
     let start = Instant::now();
     // One line per experiment as it starts; stderr so that stdout stays the list of results.
     let progress = |what: &str| eprintln!("paper: {what}");
-    let out = build(&PaperOptions::new(&args.out), &progress).map_err(|e| e.to_string())?;
+    let options = PaperOptions::new(&args.out);
+    // The vehicle is checked as `vehicle check` checks it before any experiment runs, so
+    // that a bad vehicle fails naming its file and field, not halfway through the report.
+    let vehicle = multiaxle_vehicle::Vehicle::from_name_or_path(&options.vehicle)
+        .map_err(|e| e.to_string())?;
+    multiaxle_sim::assemble::check_buildable(&options.vehicle, &vehicle)
+        .map_err(|e| e.to_string())?;
+    let out = build(&options, &progress).map_err(|e| e.to_string())?;
     for c in &out.claims {
         println!(
             "{}: {} — {}",
