@@ -102,7 +102,8 @@ pub enum Legend {
 fn auto_legend(chart: &Chart, area_px: (u32, u32)) -> SeriesLabelPosition {
     let ((x0, x1), (y0, y1)) = bounds(chart);
     // Plot area: the panel less the label areas, margins and caption of `draw`.
-    let plot_w = (f64::from(area_px.0) - 78.0 - 24.0).max(50.0);
+    let plot_w =
+        (f64::from(area_px.0) - 78.0 - 12.0 - f64::from(right_margin_px(x0, x1))).max(50.0);
     let plot_h = (f64::from(area_px.1) - 44.0 - 24.0 - 30.0).max(50.0);
     let chars = chart
         .series
@@ -201,6 +202,30 @@ fn bounds(chart: &Chart) -> ((f64, f64), (f64, f64)) {
     ((x0, x1), (y0, y1))
 }
 
+/// Size of the x tick labels \[px\] (`label_style` of [`draw`]).
+const TICK_LABEL_PX: f64 = 14.0;
+/// Width of one tick-label character over the font size, an upper bound for the digits of
+/// common sans-serif fonts (DejaVu Sans digits are 0.636 em, Liberation Sans 0.556 em).
+const CHAR_WIDTH_EM: f64 = 0.64;
+
+/// The right margin of a plot over x in \[`x0`, `x1`\] \[px\]: the tick label at the right end of
+/// the axis is centred on it, so the margin must hold half of that label (plus 2 px), or the
+/// label is clipped at the edge of the image (issue 17: Figs. 2, 5, 8 lost the last digits of
+/// "120.0"). At least the 12 px of the other sides.
+fn right_margin_px(x0: f64, x1: f64) -> u32 {
+    use plotters::coord::ranged1d::{Ranged, ValueFormatter};
+    use plotters::coord::types::RangedCoordf64;
+    // The same key points and formatting as the mesh: 11 bold labels (plotters' default).
+    let coord = RangedCoordf64::from(x0..x1);
+    let widest_last = coord
+        .key_points(11usize)
+        .last()
+        .map(|v| RangedCoordf64::format(v).chars().count())
+        .unwrap_or(0);
+    let half = 0.5 * widest_last as f64 * CHAR_WIDTH_EM * TICK_LABEL_PX;
+    ((half + 2.0).ceil() as u32).max(12)
+}
+
 fn draw<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     chart: &Chart,
@@ -217,6 +242,7 @@ fn draw<DB: DrawingBackend>(
     let mut ctx = ChartBuilder::on(area)
         .caption(&chart.title, ("sans-serif", 20))
         .margin(12)
+        .margin_right(right_margin_px(x0, x1))
         .x_label_area_size(44)
         .y_label_area_size(78)
         .build_cartesian_2d(x0..x1, y0..y1)
