@@ -655,6 +655,9 @@ pub enum SpeedMode {
         /// Force against time \[N\].
         force: TimeTable,
     },
+    /// Coasting: no drive demand at all and no PI; the vehicle rolls from its initial speed
+    /// and slows by drag and rolling resistance (and any force its drive controller adds).
+    Coast,
 }
 
 /// Longitudinal output of one step.
@@ -662,13 +665,14 @@ pub enum SpeedMode {
 pub struct SpeedOutput {
     /// Total drive-force demand \[N\]: > 0 drives, < 0 brakes; within ±max_force_n.
     pub drive_force_n: f64,
-    /// The speed aimed at \[m/s\] (NaN in open loop).
+    /// The speed aimed at \[m/s\] (NaN in open loop and when coasting).
     pub target_mps: f64,
     /// Whether the pedal is being held.
     pub held: bool,
 }
 
-/// The longitudinal driver: PI with anti-windup, pedal hold, trace following or open loop.
+/// The longitudinal driver: PI with anti-windup, pedal hold, trace following, open loop or
+/// coasting.
 #[derive(Clone, Debug)]
 pub struct SpeedController {
     mode: SpeedMode,
@@ -753,6 +757,11 @@ impl SpeedController {
         let out = match &self.mode {
             SpeedMode::OpenLoop { force } => SpeedOutput {
                 drive_force_n: force.at(t_s).clamp(-fmax, fmax),
+                target_mps: f64::NAN,
+                held: false,
+            },
+            SpeedMode::Coast => SpeedOutput {
+                drive_force_n: 0.0,
                 target_mps: f64::NAN,
                 held: false,
             },
@@ -1051,5 +1060,18 @@ mod tests {
             o.step(0.01, 0.0, 0.0, 0.0).drive_force_n,
             SpeedParams::default().max_force_n
         );
+    }
+
+    #[test]
+    fn coasting_demands_no_force_whatever_the_speed() {
+        let mut c = SpeedController::new(SpeedMode::Coast, SpeedParams::default()).unwrap();
+        // A preset (the runner presets drag and rolling resistance) and any speed error
+        // change nothing: there is no PI.
+        c.preset_force(8000.0);
+        for (k, u) in [0.0, 5.0, 30.0, 60.0].into_iter().enumerate() {
+            let out = c.step(0.01, k as f64 * 0.01, 0.0, u);
+            assert_eq!(out.drive_force_n, 0.0);
+            assert!(out.target_mps.is_nan() && !out.held);
+        }
     }
 }

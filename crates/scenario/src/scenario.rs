@@ -18,13 +18,31 @@
 //! mu = 0.8                       # uniform; or [road.split] / [[road.patches]]
 //!
 //! [speed]                        # optional, default: pedal_hold with the default rule
-//! mode = "pedal_hold"            # pedal_hold | trace | ramp | open_loop
+//! mode = "pedal_hold"            # pedal_hold | trace | ramp | open_loop | coast
 //! hold_at_t_s = 0.5
 //!
 //! [driver]                       # optional overrides of the driver defaults
 //! law = "optimal_preview"        # optimal_preview (default) | pure_pursuit
 //! preview_time_s = 2.0           # preview horizon of the chosen law
 //! ```
+//!
+//! The `[speed]` modes (`mode`, default `pedal_hold`):
+//!
+//! - `pedal_hold`: PI to `target_speed_kmh`, then the pedal held constant (the paper's
+//!   procedure) by the first rule that fires: `hold_band_kmh` (0.5) kept for
+//!   `settle_time_s` (2, unless `hold_when_settled = false`), `hold_at_x_m`, `hold_at_t_s`.
+//! - `trace`: PI tracking of the speed in `file` (CSV `t_s, speed_mps`), with the m·du/dt
+//!   feed-forward unless `feedforward = false`.
+//! - `ramp`: a trace from the initial to the target speed over `ramp_time_s` \[s\], from
+//!   `ramp_start_s` \[s\] (0).
+//! - `open_loop`: the drive force from `file` (CSV `t_s, drive_force_n`), no feedback.
+//! - `coast`: no drive demand and no PI. The vehicle rolls from `initial_speed_kmh` and slows
+//!   by aerodynamic drag and rolling resistance: with the M-drive every wheel rolls free; the
+//!   E-drive still adds its yaw-moment adjustments and its (in straight running negligible)
+//!   safety reduction. No other `[speed]` field is allowed.
+//!
+//! `kp_n_per_mps`, `ki_n_per_m` and `max_force_n` override the speed controller's gains and
+//! force limit (every mode but `coast`).
 //!
 //! The `[driver]` fields (all optional):
 //!
@@ -205,6 +223,7 @@ enum SpeedModeFile {
     Trace,
     Ramp,
     OpenLoop,
+    Coast,
 }
 
 #[derive(Deserialize, Default)]
@@ -488,6 +507,8 @@ pub enum SpeedSpec {
     Trace(TimeTable),
     /// Drive force \[N\] against time, no feedback.
     OpenLoop(TimeTable),
+    /// No drive demand and no PI: the vehicle rolls freely from the initial speed.
+    Coast,
 }
 
 /// Optional gain overrides of the speed controller.
@@ -909,6 +930,27 @@ impl Scenario {
                     "pedal_hold",
                 )?;
                 SpeedSpec::OpenLoop(read_table(["t_s", "drive_force_n"])?)
+            }
+            SpeedModeFile::Coast => {
+                // Nothing regulates the speed: every field of another mode, and the speed
+                // controller's gains, would be ignored, so each is an error.
+                only("file", s.file.is_some(), "trace or open_loop")?;
+                only(
+                    "hold_band_kmh/settle_time_s/hold_when_settled/hold_at_x_m/hold_at_t_s",
+                    hold_fields || s.hold_when_settled.is_some(),
+                    "pedal_hold",
+                )?;
+                only(
+                    "ramp_start_s/ramp_time_s",
+                    s.ramp_start_s.is_some() || s.ramp_time_s.is_some(),
+                    "ramp",
+                )?;
+                only(
+                    "kp_n_per_mps/ki_n_per_m/max_force_n",
+                    s.kp_n_per_mps.is_some() || s.ki_n_per_m.is_some() || s.max_force_n.is_some(),
+                    "pedal_hold, trace, ramp or open_loop (coast has no speed controller)",
+                )?;
+                SpeedSpec::Coast
             }
             SpeedModeFile::Ramp => {
                 only("file", s.file.is_some(), "trace or open_loop")?;
@@ -1444,6 +1486,7 @@ impl Scenario {
                 feedforward_mass_kg: self.speed_feedforward.then_some(mass_kg),
             },
             SpeedSpec::OpenLoop(t) => SpeedMode::OpenLoop { force: t.clone() },
+            SpeedSpec::Coast => SpeedMode::Coast,
         };
         SpeedController::new(mode, params)
     }
