@@ -555,6 +555,18 @@ pub fn describe(v: &Vehicle) -> String {
             a.cornering_stiffness_n_per_rad
         );
     }
+    let roll: f64 = (0..v.axles.len())
+        .map(|i| v.axle_roll_stiffness_nm_per_rad(i))
+        .sum();
+    let bars: f64 = v
+        .axles
+        .iter()
+        .map(|a| a.spec.anti_roll_stiffness_nm_per_rad)
+        .sum();
+    let _ = writeln!(
+        s,
+        "roll stiffness Σ K_φ         {roll:.0} N·m/rad (springs and bars in series with the tires; bars {bars:.0} N·m/rad)"
+    );
     let total: f64 = v.axles.iter().map(|a| 2.0 * a.static_wheel_load_n).sum();
     let _ = writeln!(
         s,

@@ -103,6 +103,9 @@ pub fn paper_8x8() -> PlantParams {
             wheel_spin_inertia_kg_m2: 45.0,
             tire: heavy_tire(),
             motors: [heavy_motor(); 2],
+            anti_roll_stiffness_nm_per_rad: 0.0,
+            static_camber_rad: 0.0,
+            camber_gain_rad_per_m: 0.0,
         })
         .collect();
     PlantParams {
@@ -163,6 +166,9 @@ pub fn car_2axle() -> PlantParams {
             wheel_spin_inertia_kg_m2: 1.0,
             tire: car_tire(),
             motors: [motor; 2],
+            anti_roll_stiffness_nm_per_rad: 0.0,
+            static_camber_rad: 0.0,
+            camber_gain_rad_per_m: 0.0,
         };
     PlantParams {
         sprung_mass_kg: sprung_mass,

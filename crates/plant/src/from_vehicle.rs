@@ -70,6 +70,9 @@ impl PlantParams {
                     wheel_spin_inertia_kg_m2: a.wheel_inertia_kg_m2,
                     tire: vehicle.tire(i).clone(),
                     motors: [motor; 2],
+                    anti_roll_stiffness_nm_per_rad: a.anti_roll_stiffness_nm_per_rad,
+                    static_camber_rad: a.static_camber_deg.to_radians(),
+                    camber_gain_rad_per_m: a.camber_gain_deg_per_m.to_radians(),
                 }
             })
             .collect();

@@ -35,6 +35,21 @@
 //! linkage of that roll centre does. Anti-pitch geometry is not modelled (pitch centre at the
 //! ground).
 //!
+//! **(P1b) Anti-roll bar and camber.** An axle's anti-roll bar of roll stiffness K (N·m/rad)
+//! adds to each of its wheels, along the travel and with the spring's sign (compression
+//! positive), the force F_bar,j = (K / B²)(s_j − s_j′) (j′ the other wheel of the axle): equal
+//! and opposite on the two wheels, so it carries no weight and only resists roll; for the
+//! body rolled by φ against the axle (s_L − s_R = −B φ) the two forces make the moment
+//! −K φ, i.e. the bar adds K to the springs' roll stiffness k_s B²/2 (Gillespie,
+//! *Fundamentals of Vehicle Dynamics*, ch. 9; Milliken & Milliken, *Race Car Vehicle
+//! Dynamics*, ch. 18). Its potential energy ½ (K / B²)(s_L − s_R)² is not in the energy
+//! check of the tests (which run without bars). Camber ε (> 0: wheel top outward, the same
+//! on both sides) is set per axle as static camber plus a gain per metre of the wheel's own
+//! bump travel, ε_j = ε₀ + g s_j; the tire receives the inclination
+//! γ_j = ŷ_w,j·ẑ ∓ ε_j (− on the left, + on the right: ISO γ > 0 leans the top toward −y),
+//! the body's lean plus the camber, summed as small angles. Camber turns only the tire's
+//! inclination input: the spin axis used for the carrier moments (P9) stays the body's.
+//!
 //! **(P2) Kinematics.** ρ_j = a_j + s_j e_j (body frame, from the sprung CG); wheel centre
 //! w_j = p + R ρ_j, velocity V_w = V + R(ω × ρ_j + ṡ_j e_j). In body axes the centre's
 //! acceleration is A_j = V̇_b + ω̇ × ρ_j + c_j + s̈_j e_j with V̇_b = Rᵀ V̇ and

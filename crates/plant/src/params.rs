@@ -100,6 +100,15 @@ pub struct AxleParams {
     pub tire: Tire,
     /// Motors, \[left, right\].
     pub motors: [MotorParams; 2],
+    /// Roll stiffness of the axle's anti-roll bar \[N·m/rad\], ≥ 0 (0: none). The bar adds
+    /// the force K / B² · (s_own − s_other) along each wheel's travel, compression positive
+    /// (module docs of the crate, (P1b)).
+    pub anti_roll_stiffness_nm_per_rad: f64,
+    /// Camber of both wheels at the design position \[rad\], mirror-symmetric: > 0 when the
+    /// wheel top leans outward (ISO inclination −camber on the left, +camber on the right).
+    pub static_camber_rad: f64,
+    /// Camber change per metre of the wheel's bump travel \[rad/m\], same sign rule.
+    pub camber_gain_rad_per_m: f64,
 }
 
 /// Steering linkage (SPEC §2).
@@ -293,6 +302,18 @@ impl PlantParams {
                 ));
             }
             positive(&f("wheel_spin_inertia_kg_m2"), a.wheel_spin_inertia_kg_m2)?;
+            non_negative(
+                &f("anti_roll_stiffness_nm_per_rad"),
+                a.anti_roll_stiffness_nm_per_rad,
+            )?;
+            for (name, v) in [
+                ("static_camber_rad", a.static_camber_rad),
+                ("camber_gain_rad_per_m", a.camber_gain_rad_per_m),
+            ] {
+                if !v.is_finite() {
+                    return Err(bad(f(name), "must be finite"));
+                }
+            }
             let p = a.tire.properties();
             positive(&f("tire.unloaded_radius_m"), p.unloaded_radius_m)?;
             positive(

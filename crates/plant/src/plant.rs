@@ -190,6 +190,12 @@ pub struct WheelOutput {
     pub axle_direction: [f64; 3],
     /// Road friction at the contact point \[–\].
     pub mu: f64,
+    /// Inclination γ passed to the tire \[rad\], ISO (> 0: the wheel top leans toward −y):
+    /// the body's lean plus the wheel's camber relative to the body (P1b).
+    pub gamma_rad: f64,
+    /// Anti-roll bar force along the travel, compression positive \[N\] (P1b); acts with
+    /// `spring_force_n` and `damper_force_n`.
+    pub anti_roll_force_n: f64,
 }
 
 /// Everything reported by one step. Forces, accelerations and the kinematics they were
@@ -246,6 +252,15 @@ struct WheelConst {
     motor_mean: f64,
     /// 1 / j_spin.
     inv_j_spin: f64,
+    /// Anti-roll bar rate on the travel difference, K_bar / B² \[N/m\] (P1b); 0 for none.
+    k_bar: f64,
+    /// ISO inclination this wheel's camber adds at the design position \[rad\] and per
+    /// metre of bump travel \[rad/m\] (P1b): −camber on the left, +camber on the right.
+    gamma_static: f64,
+    gamma_gain: f64,
+    /// Whether the wheel has any camber (static or gain): otherwise the inclination is the
+    /// body's alone, computed as before the camber existed.
+    has_camber: bool,
 }
 
 impl WheelConst {
@@ -307,6 +322,8 @@ struct Scratch {
     v_tire_prev: (f64, f64),
     /// s̈ of the previous step (the AB2 history).
     travel_acc_prev: f64,
+    /// Anti-roll bar force along the travel, compression positive \[N\] (P1b).
+    bar_force: f64,
 }
 
 /// The nonlinear N-axle vehicle (SPEC §6).
@@ -332,6 +349,8 @@ pub struct Plant {
     steer_cache: f64,
     acc_v: V3,
     acc_w: V3,
+    /// Whether any axle has an anti-roll bar (P1b).
+    has_bars: bool,
     /// Rotation world ← body of the last evaluation (reused by the update).
     rot: M3,
     /// Sines and cosines of the body angles of the last evaluation.
@@ -434,6 +453,11 @@ impl Plant {
                         IntegrationScheme::ImexAb2 => lag_mean_factor(h, motor_tau),
                     },
                     inv_j_spin: 1.0 / j_spin,
+                    k_bar: ax.anti_roll_stiffness_nm_per_rad / (ax.track_m * ax.track_m),
+                    // ISO γ > 0 leans the top toward −y: outward camber is −γ on the left.
+                    gamma_static: -sgn * ax.static_camber_rad,
+                    gamma_gain: -sgn * ax.camber_gain_rad_per_m,
+                    has_camber: ax.static_camber_rad != 0.0 || ax.camber_gain_rad_per_m != 0.0,
                 });
             }
         }
@@ -507,6 +531,10 @@ impl Plant {
             steer_cache: f64::NAN,
             acc_v: V3::ZERO,
             acc_w: V3::ZERO,
+            has_bars: params
+                .axles
+                .iter()
+                .any(|a| a.anti_roll_stiffness_nm_per_rad != 0.0),
             rot: M3::IDENTITY,
             trig: EulerTrig::new(0.0, 0.0, 0.0),
             e_n_const,
@@ -1187,11 +1215,17 @@ impl Plant {
             sc.r_g = r_g;
             sc.g_y = g_y;
             let alpha = atan(ws.tan_alpha);
+            // (P1b) the body's lean plus the wheel's camber relative to the body.
+            let gamma = if c.has_camber {
+                yw.z + c.gamma_static + c.gamma_gain * ws.travel_m
+            } else {
+                yw.z
+            };
             sc.tin = TireInput {
                 fz_n: fz,
                 kappa: ws.kappa,
                 alpha_rad: alpha,
-                gamma_rad: yw.z,
+                gamma_rad: gamma,
                 vx_mps: vx,
                 mu,
             };
@@ -1225,6 +1259,7 @@ impl Plant {
             out.centre_velocity_mps = vw.to_array();
             out.axle_direction = yw.to_array();
             out.mu = mu;
+            out.gamma_rad = gamma;
         }
 
         // Pass 2: the tire model, forces and slopes from one call, given tan α'.
@@ -1242,6 +1277,15 @@ impl Plant {
                 }
             }
             TireSet::Mixed(t) => tire_pass(t, &st.wheels, &mut self.scratch),
+        }
+
+        // (P1b) anti-roll bars: each wheel is pushed along its travel by K/B² times its
+        // travel less its partner's (wheel 2·axle + side, partner index ^ 1).
+        if self.has_bars {
+            for (i, sc) in self.scratch.iter_mut().enumerate() {
+                let ds = st.wheels[i].travel_m - st.wheels[i ^ 1].travel_m;
+                sc.bar_force = self.wc[i].k_bar * ds;
+            }
         }
 
         // Pass 3: implicit slip and spin (P6)–(P8), loads on the body (P9)–(P10), outputs.
@@ -1304,7 +1348,11 @@ impl Plant {
                 }
             }
             let f_damp = c.c_s * ws.travel_rate_mps;
-            let f_s = f_spring + f_damp;
+            let f_s = if c.k_bar != 0.0 {
+                f_spring + sc.bar_force + f_damp
+            } else {
+                f_spring + f_damp
+            };
             // (P10) contributions to the body equations; P⊥ v = v − e (e·v).
             // c_j = ω × (ω × ρ) + 2 ṡ ω × e, with e = (0, e_y, e_z).
             let (ey, ez) = (c.ey, c.ez);
@@ -1341,6 +1389,7 @@ impl Plant {
 
             out.spring_force_n = f_spring;
             out.damper_force_n = f_damp;
+            out.anti_roll_force_n = sc.bar_force;
             out.fx_n = fx;
             out.fy_n = fy;
             out.mz_nm = f.mz_nm;

@@ -85,11 +85,15 @@ pub struct BodySpec {
     pub cg_behind_first_axle_m: f64,
     /// Sprung centre of mass height above the ground at static ride height \[m\].
     pub cg_height_m: f64,
-    /// Roll inertia about the sprung CG \[kg·m²\].
+    /// Roll inertia of the sprung body alone about the sprung CG \[kg·m²\] (the unsprung
+    /// masses are separate bodies of the plant).
     pub roll_inertia_kg_m2: f64,
-    /// Pitch inertia about the sprung CG \[kg·m²\].
+    /// Pitch inertia of the sprung body alone about the sprung CG \[kg·m²\].
     pub pitch_inertia_kg_m2: f64,
-    /// Yaw inertia about the sprung CG \[kg·m²\].
+    /// Yaw inertia of the sprung body alone about the sprung CG \[kg·m²\]: do not include
+    /// the wheels. The whole-vehicle I_z that the linear model and the controller use adds
+    /// the unsprung masses as point masses at their wheel centres, Σ m_u (x² + y²), and the
+    /// body's own offset from the whole-vehicle CG (parallel axes; SPEC §1).
     pub yaw_inertia_kg_m2: f64,
 }
 
@@ -162,6 +166,26 @@ pub struct AxleSpec {
     /// Stiffness of the bump stop once engaged \[N/m\].
     #[serde(default)]
     pub bump_stop_rate_n_per_m: Option<f64>,
+    /// Roll stiffness of the axle's anti-roll bar \[N·m/rad\], ≥ 0; default 0 (no bar). The
+    /// bar pushes the two wheels' travels toward each other with the force
+    /// K / B² · (s_L − s_R) along each travel (B the track), which adds K to the axle's
+    /// suspension roll stiffness k_s B²/2 (Gillespie, *Fundamentals of Vehicle Dynamics*,
+    /// ch. 9), in series with the tires. (CommonRoad's `K_tsf`, `K_tsr` write the same
+    /// stiffness with a negative sign: enter its magnitude.)
+    #[serde(default)]
+    pub anti_roll_stiffness_nm_per_rad: f64,
+    /// Camber of both wheels at the design position \[deg\], mirror-symmetric: > 0 when the
+    /// wheel top leans outward, away from the vehicle's centre line; default 0. In ISO
+    /// inclination (> 0: top toward −y) that is γ = −camber on the left wheel and +camber on
+    /// the right one.
+    #[serde(default)]
+    pub static_camber_deg: f64,
+    /// Camber change per metre of the wheel's own bump travel \[deg/m\], same sign rule as
+    /// `static_camber_deg` (a double wishbone whose wheel top moves inward in bump has a
+    /// negative gain, typically −10 to −30 deg/m); default 0. The tire sees the body's lean
+    /// plus static camber plus gain × travel.
+    #[serde(default)]
+    pub camber_gain_deg_per_m: f64,
 }
 
 /// An in-wheel motor with its hub reducer.

@@ -271,11 +271,18 @@ impl Vehicle {
             let tp = self.tires[&a.tire].properties();
             let kt = tp.vertical_stiffness_n_per_m;
             let ks = a.spring_n_per_m;
+            // An anti-roll bar stiffens the anti-phase hop of the axle's two wheels by
+            // 2 K_bar / B² (each wheel feels K_bar / B² times the travel difference 2 s).
+            let hop_k = if a.anti_roll_stiffness_nm_per_rad > 0.0 {
+                ks + kt + 2.0 * a.anti_roll_stiffness_nm_per_rad / (a.track_m * a.track_m)
+            } else {
+                ks + kt
+            };
             modes.push(Mode {
                 rate_per_s: oscillator_rate(
                     a.unsprung_mass_kg,
                     a.damper_ns_per_m + tp.vertical_damping_ns_per_m,
-                    ks + kt,
+                    hop_k,
                 ),
                 mode: format!(
                     "wheel-hop mode of axle {} (unsprung mass on spring + tire)",
@@ -290,7 +297,11 @@ impl Vehicle {
             ch += 2.0 * a.damper_ns_per_m;
             kp += 2.0 * ke * x * x;
             cp += 2.0 * a.damper_ns_per_m * x * x;
-            kr += 2.0 * ke * y * y;
+            kr += if a.anti_roll_stiffness_nm_per_rad > 0.0 {
+                self.axle_roll_stiffness_nm_per_rad(i)
+            } else {
+                2.0 * ke * y * y
+            };
             cr += 2.0 * a.damper_ns_per_m * y * y;
         }
         modes.push(Mode {
@@ -326,6 +337,21 @@ impl Vehicle {
                 mode: String::new(),
                 field: String::new(),
             })
+    }
+
+    /// Roll stiffness of axle `i` (0-based) against the ground \[N·m/rad\]: its springs
+    /// k_s B²/2 plus its anti-roll bar K_bar, in series with its tires k_t B²/2 (Gillespie,
+    /// *Fundamentals of Vehicle Dynamics*, ch. 9; Milliken & Milliken, *Race Car Vehicle
+    /// Dynamics*, ch. 18), for the body rolled by a small angle with the roll centre at the
+    /// ground. The moment the axle takes in steady roll is this times the roll angle, so
+    /// the axles share the elastic (roll-angle) part of the lateral load transfer in
+    /// proportion to it; roll centres above the ground add a geometric part.
+    pub fn axle_roll_stiffness_nm_per_rad(&self, i: usize) -> f64 {
+        let a = &self.axles[i].spec;
+        let half_b2 = 0.5 * a.track_m * a.track_m;
+        let kt = self.tires[&a.tire].properties().vertical_stiffness_n_per_m * half_b2;
+        let ks = a.spring_n_per_m * half_b2 + a.anti_roll_stiffness_nm_per_rad;
+        ks * kt / (ks + kt)
     }
 
     /// The file's name field.
@@ -514,6 +540,7 @@ fn check_values(
                 ))
             }
         }
+        check_roll_and_camber(i, a, err)?;
         if i == 0 && a.position_m != 0.0 {
             return Err(err(
                 &f("position_m"),
@@ -597,6 +624,49 @@ fn check_values(
                 format!(
                     "is below the base speed {base_rpm:.0} rpm that peak power / peak torque gives"
                 ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Largest |static camber| a vehicle file may give \[deg\].
+pub const MAX_STATIC_CAMBER_DEG: f64 = 10.0;
+/// Largest |camber gain| a vehicle file may give \[deg/m\] (1° per cm of travel).
+pub const MAX_CAMBER_GAIN_DEG_PER_M: f64 = 100.0;
+
+/// The anti-roll bar and camber fields of axle `i`.
+fn check_roll_and_camber(
+    i: usize,
+    a: &AxleSpec,
+    err: &dyn Fn(&str, String) -> FileError,
+) -> Result<(), FileError> {
+    let f = |name: &str| format!("axles[{i}].{name}");
+    let k = a.anti_roll_stiffness_nm_per_rad;
+    if !(k.is_finite() && k >= 0.0) {
+        return Err(err(
+            &f("anti_roll_stiffness_nm_per_rad"),
+            format!("must be a finite number ≥ 0 N·m/rad (a bar's magnitude), got {k}"),
+        ));
+    }
+    for (name, v, limit, unit) in [
+        (
+            "static_camber_deg",
+            a.static_camber_deg,
+            MAX_STATIC_CAMBER_DEG,
+            "deg",
+        ),
+        (
+            "camber_gain_deg_per_m",
+            a.camber_gain_deg_per_m,
+            MAX_CAMBER_GAIN_DEG_PER_M,
+            "deg/m",
+        ),
+    ] {
+        if !(v.is_finite() && v.abs() <= limit) {
+            return Err(err(
+                &f(name),
+                format!("must be a finite number within ±{limit} {unit}, got {v}"),
             ));
         }
     }
