@@ -567,6 +567,23 @@ pub fn describe(v: &Vehicle) -> String {
         s,
         "roll stiffness Σ K_φ         {roll:.0} N·m/rad (springs and bars in series with the tires; bars {bars:.0} N·m/rad)"
     );
+    // Road μ rescales every tire by μ/μ₀: say what μ₀ is, so that a `.tir` used on a road of
+    // another friction is not rescaled silently (docs/tires.md).
+    for (name, tire) in &v.tires {
+        let label = format!("tire set `{name}`");
+        let _ = match multiaxle_tire::mu_nominal(tire) {
+            Some(mu0) => writeln!(
+                s,
+                "{label:<28} {}, μ₀ = {mu0:.4}: a road of friction μ scales its friction by μ/μ₀",
+                tire.model_name()
+            ),
+            None => writeln!(
+                s,
+                "{label:<28} {}, no friction limit (road μ has no effect)",
+                tire.model_name()
+            ),
+        };
+    }
     let total: f64 = v.axles.iter().map(|a| 2.0 * a.static_wheel_load_n).sum();
     let _ = writeln!(
         s,

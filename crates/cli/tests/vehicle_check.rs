@@ -144,3 +144,31 @@ fn gains_refuses_what_vehicle_check_refuses_before_any_work() {
     assert!(!out.exists(), "nothing written");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn vehicle_check_says_how_road_mu_scales_each_tire_set() {
+    // A `.tir` set: μ₀ is the file's PDY1 · LMUY (tires/heavy-mf52.tir: 0.8284 · 1.0), so on a
+    // road of μ 0.8 its forces are 0.8 / 0.8284 of the file's; the check says so instead of
+    // rescaling silently.
+    let paper = BUILTINS[0].source;
+    let at = paper.find("builtin = \"heavy-ua\"\ncalpha = 2.1e5\ncalpha_load_exponent = 0.3\n");
+    let at = at.expect("the paper vehicle's tire set");
+    let text = format!(
+        "{}builtin = \"heavy-mf52\"\n{}",
+        &paper[..at],
+        &paper[at + "builtin = \"heavy-ua\"\ncalpha = 2.1e5\ncalpha_load_exponent = 0.3\n".len()..]
+    );
+    let dir = temp_dir("mu");
+    let file = dir.join("mf.toml");
+    std::fs::write(&file, text).unwrap();
+    let stdout = ok(&multiaxle(&["vehicle", "check", file.to_str().unwrap()]));
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("tire set `heavy`"))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    assert!(
+        line.contains("magic_formula") && line.contains("μ₀ = 0.8284") && line.contains("μ/μ₀"),
+        "{line}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

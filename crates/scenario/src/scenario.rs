@@ -931,27 +931,7 @@ impl Scenario {
                 )?;
                 SpeedSpec::OpenLoop(read_table(["t_s", "drive_force_n"])?)
             }
-            SpeedModeFile::Coast => {
-                // Nothing regulates the speed: every field of another mode, and the speed
-                // controller's gains, would be ignored, so each is an error.
-                only("file", s.file.is_some(), "trace or open_loop")?;
-                only(
-                    "hold_band_kmh/settle_time_s/hold_when_settled/hold_at_x_m/hold_at_t_s",
-                    hold_fields || s.hold_when_settled.is_some(),
-                    "pedal_hold",
-                )?;
-                only(
-                    "ramp_start_s/ramp_time_s",
-                    s.ramp_start_s.is_some() || s.ramp_time_s.is_some(),
-                    "ramp",
-                )?;
-                only(
-                    "kp_n_per_mps/ki_n_per_m/max_force_n",
-                    s.kp_n_per_mps.is_some() || s.ki_n_per_m.is_some() || s.max_force_n.is_some(),
-                    "pedal_hold, trace, ramp or open_loop (coast has no speed controller)",
-                )?;
-                SpeedSpec::Coast
-            }
+            SpeedModeFile::Coast => Self::coast(s, &only)?,
             SpeedModeFile::Ramp => {
                 only("file", s.file.is_some(), "trace or open_loop")?;
                 let start = opt_nonneg("speed.ramp_start_s", s.ramp_start_s, false)?.unwrap_or(0.0);
@@ -967,6 +947,36 @@ impl Scenario {
             }
         };
         Ok((spec, gains, s.feedforward))
+    }
+
+    /// The `coast` mode: nothing regulates the speed, so every field of another mode and the
+    /// speed controller's gains would be ignored; each is an error (`only` names it).
+    fn coast(
+        s: &SpeedFile,
+        only: &dyn Fn(&str, bool, &str) -> Result<(), Fe>,
+    ) -> Result<SpeedSpec, Fe> {
+        only("file", s.file.is_some(), "trace or open_loop")?;
+        let hold = s.hold_band_kmh.is_some()
+            || s.settle_time_s.is_some()
+            || s.hold_when_settled.is_some()
+            || s.hold_at_x_m.is_some()
+            || s.hold_at_t_s.is_some();
+        only(
+            "hold_band_kmh/settle_time_s/hold_when_settled/hold_at_x_m/hold_at_t_s",
+            hold,
+            "pedal_hold",
+        )?;
+        only(
+            "ramp_start_s/ramp_time_s",
+            s.ramp_start_s.is_some() || s.ramp_time_s.is_some(),
+            "ramp",
+        )?;
+        only(
+            "kp_n_per_mps/ki_n_per_m/max_force_n",
+            s.kp_n_per_mps.is_some() || s.ki_n_per_m.is_some() || s.max_force_n.is_some(),
+            "pedal_hold, trace, ramp or open_loop (coast has no speed controller)",
+        )?;
+        Ok(SpeedSpec::Coast)
     }
 
     fn steering(
