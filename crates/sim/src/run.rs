@@ -530,7 +530,7 @@ fn held_from_s(t: &[f64], delta: &[f64]) -> Option<f64> {
     let n = t.len().min(delta.len());
     let tail = (n / 10).max(1);
     let held = delta.get(n.checked_sub(tail)?..n)?.iter().sum::<f64>() / tail as f64;
-    if !(held.abs() >= MIN_STEP_RAD) {
+    if held.is_nan() || held.abs() < MIN_STEP_RAD {
         return None;
     }
     let band = STEP_BAND * held.abs();
