@@ -52,9 +52,11 @@ fn replay_of(name: &str, sc: Scenario, results: Vec<(&'static str, RunResult)>) 
     }
     let stopped: Vec<Option<(f64, String)>> = results
         .iter()
-        .map(|(_, r)| match &r.summary.outcome {
-            Outcome::Failed { time_s, reason, .. } => Some((*time_s, reason.clone())),
-            Outcome::Completed => None,
+        .map(|(_, r)| {
+            r.summary
+                .outcome
+                .stopped_at()
+                .map(|(t, why)| (t, why.to_string()))
         })
         .collect();
     let runs: Vec<ReplayRun> = results
@@ -145,10 +147,7 @@ fn dlc_replay_is_small_self_contained_and_deterministic() {
         .map(|((ts, res), label)| ReplayRun {
             label,
             timeseries: ts,
-            stopped: match &res.summary.outcome {
-                Outcome::Failed { time_s, reason, .. } => Some((*time_s, reason.as_str())),
-                Outcome::Completed => None,
-            },
+            stopped: res.summary.outcome.stopped_at(),
             cones_hit: &res.summary.cones_hit,
         })
         .collect();

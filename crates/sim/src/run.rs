@@ -161,6 +161,15 @@ pub enum Outcome {
 }
 
 impl Outcome {
+    /// When and why the run ended early (`None` if it completed) \[s\].
+    pub fn stopped_at(&self) -> Option<(f64, &str)> {
+        match self {
+            Outcome::Completed => None,
+            Outcome::Stopped { time_s } => Some((*time_s, "stopped by the caller")),
+            Outcome::Failed { time_s, reason, .. } => Some((*time_s, reason.as_str())),
+        }
+    }
+
     /// In words: "completed", "stopped by the caller at 3.20 s", "stopped at 3.20 s: the
     /// vehicle spun …".
     pub fn text(&self) -> String {
@@ -636,7 +645,8 @@ mod tests {
     #[test]
     fn inputs_that_are_not_a_step_get_no_completion() {
         let a = 3f64.to_radians();
-        let cases: [(&str, Box<dyn Fn(f64) -> f64>); 6] = [
+        type Input = Box<dyn Fn(f64) -> f64>;
+        let cases: [(&str, Input); 6] = [
             (
                 "pulse",
                 Box::new(move |t| if (1.0..2.0).contains(&t) { a } else { 0.0 }),

@@ -81,6 +81,7 @@ fn row(label: &str, r: &RunResult) -> String {
     let s = &r.summary;
     let outcome = match &s.outcome {
         Outcome::Completed => "completed".to_string(),
+        Outcome::Stopped { time_s } => format!("stopped at {time_s:.1} s"),
         Outcome::Failed { kind, time_s, .. } => format!("{kind:?} at {time_s:.1} s"),
     };
     format!(

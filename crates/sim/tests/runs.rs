@@ -99,7 +99,10 @@ fn a_spin_ends_the_run_with_a_reason_not_a_crash() {
                 "{reason}"
             );
         }
-        Outcome::Completed => panic!("expected a spin: max β {}", r.summary.max_abs_sideslip_rad),
+        other => panic!(
+            "expected a spin, got {other:?}: max β {}",
+            r.summary.max_abs_sideslip_rad
+        ),
     }
     // What was recorded before the failure is kept, and is finite.
     assert!(!r.timeseries.rows.is_empty());

@@ -645,10 +645,11 @@ fn fig11_replay(
 ) -> Result<String, OutputError> {
     use crate::replay::{replay_html, ReplayRun};
     const REL: &str = "data/fig11_replay.html";
-    let stopped = |r: &multiaxle_sim::run::RunResult| match &r.summary.outcome {
-        Outcome::Failed { time_s, reason, .. } => Some((*time_s, reason.clone())),
-        Outcome::Stopped { time_s } => Some((*time_s, "stopped by the caller".into())),
-        Outcome::Completed => None,
+    let stopped = |r: &multiaxle_sim::run::RunResult| {
+        r.summary
+            .outcome
+            .stopped_at()
+            .map(|(t, why)| (t, why.to_string()))
     };
     let (se, sm) = (stopped(&d.edrive), stopped(&d.mdrive));
     let runs = [
