@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod commands;
+mod fmu;
 mod paper;
 mod sweep;
 
@@ -81,6 +82,8 @@ enum Command {
         #[command(subcommand)]
         command: TireCommand,
     },
+    /// FMI 2.0 co-simulation FMUs of the controller and of the vehicle (docs/fmu.md).
+    Fmu(fmu::FmuArgs),
     /// Vehicle files: check one, or print a built-in one.
     Vehicle {
         #[command(subcommand)]
@@ -127,6 +130,7 @@ fn main() -> ExitCode {
         Command::Paper(args) => paper::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Fmu(args) => fmu::run(&args),
         Command::Gains {
             vehicle,
             speeds,
