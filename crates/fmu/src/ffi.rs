@@ -887,3 +887,54 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
 ) -> Status {
     with_component(c, "fmi2GetStringStatus", |_| unknown_status_kind(kind))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::instance::Phase;
+    use crate::resources::write_resources;
+    use crate::FmuKind;
+
+    #[test]
+    fn a_panic_becomes_fmi2error_and_the_error_state() {
+        let dir = std::env::temp_dir().join(format!("multiaxle-fmu-panic-{}", std::process::id()));
+        write_resources(FmuKind::Controller, "car-2axle", None, &dir).unwrap();
+        let res = crate::resources::Resources::load(&dir).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        let comp = Box::into_raw(Box::new(Component {
+            log: Log {
+                name: c_string("t"),
+                logger: None,
+                env: std::ptr::null_mut(),
+                logging_on: false,
+            },
+            instance: Instance::from_resources(std::sync::Arc::new(res)),
+        }));
+        let status = with_component(comp as Fmi2Component, "test", |_| panic!("boom"));
+        assert_eq!(status, ERROR);
+        // SAFETY: the live component made above, no other reference to it.
+        assert_eq!(unsafe { &*comp }.instance.phase(), Phase::Error);
+        // SAFETY: freed once.
+        unsafe { fmi2FreeInstance(comp as Fmi2Component) };
+    }
+
+    #[test]
+    fn resource_uris_in_their_usual_forms() {
+        for (uri, path) in [
+            ("file:///tmp/a%20b/resources", "/tmp/a b/resources"),
+            ("file:/tmp/x/resources/", "/tmp/x/resources/"),
+            ("file://localhost/tmp/x", "/tmp/x"),
+        ] {
+            assert_eq!(resource_dir(uri).unwrap(), PathBuf::from(path), "{uri}");
+        }
+        for bad in [
+            "/tmp/x",
+            "http://host/x",
+            "file:///a%2",
+            "file:///a%zz",
+            "file:///a%+1",
+        ] {
+            assert!(resource_dir(bad).is_err(), "{bad}");
+        }
+    }
+}
