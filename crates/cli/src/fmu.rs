@@ -1,8 +1,8 @@
 //! `multiaxle fmu export`: FMI 2.0 co-simulation FMUs of the controller and of the vehicle
 //! (see docs/fmu.md). The FMU's shared library is the `multiaxle-fmu` crate's cdylib, which
-//! cargo builds with this executable: it is looked for next to the executable, then in the
-//! `deps/` folder beside it (where a plain `cargo build` of the CLI leaves it), unless `--lib`
-//! or `MULTIAXLE_FMU_LIB` names it.
+//! cargo builds with this executable: it is looked for in the `deps/` folder beside the
+//! executable (where a plain `cargo build` of the CLI leaves it), then next to the executable
+//! (where a copied installation has it), unless `--lib` or `MULTIAXLE_FMU_LIB` names it.
 
 use std::path::{Path, PathBuf};
 
@@ -81,7 +81,7 @@ pub fn run(args: &FmuArgs) -> Result<(), String> {
     }
 }
 
-/// The FMU library: `MULTIAXLE_FMU_LIB`, else next to this executable or in `deps/` beside it.
+/// The FMU library: `MULTIAXLE_FMU_LIB`, else in `deps/` beside this executable or next to it.
 fn find_library() -> Result<PathBuf, String> {
     if let Some(p) = std::env::var_os(LIB_ENV) {
         return Ok(PathBuf::from(p));
@@ -89,7 +89,9 @@ fn find_library() -> Result<PathBuf, String> {
     let exe = std::env::current_exe().map_err(|e| format!("cannot locate this executable: {e}"))?;
     let dir = exe.parent().unwrap_or(Path::new("."));
     let name = library_file_name();
-    let candidates = [dir.join(name), dir.join("deps").join(name)];
+    // deps/ first: cargo rebuilds the library there, and refreshes the copy beside the
+    // executable only when the library is built as a package of its own.
+    let candidates = [dir.join("deps").join(name), dir.join(name)];
     candidates
         .iter()
         .find(|p| p.is_file())

@@ -16,6 +16,7 @@ Usage: cosim_check.py VEHICLE.fmu CONTROLLER.fmu NATIVE_TIMESERIES.csv
 
 import csv
 import math
+import shutil
 import sys
 from ctypes import byref
 
@@ -71,6 +72,10 @@ class Fmu:
         )
         self.slave.instantiate(callbacks=cb)
         self.vars = {v.name: v for v in self.md.modelVariables}
+
+    def free(self):
+        self.slave.freeInstance()
+        shutil.rmtree(self.dir, ignore_errors=True)
 
     def vr(self, names):
         return [self.vars[n].valueReference for n in names]
@@ -147,7 +152,7 @@ def check_errors_are_logged(path, cb):
     except FMICallException as e:
         assert e.status == 3, e.status  # fmi2Error
     assert any("whole controller periods" in m for (_, s, _, m) in MESSAGES if s == 3), MESSAGES
-    veh.slave.freeInstance()
+    veh.free()
 
 
 def check_state_replay(path, cb, h):
@@ -165,7 +170,7 @@ def check_state_replay(path, cb, h):
     again = veh.slave.getReal(yaw)[0]
     veh.slave.freeFMUstate(state)
     assert first == again and first != 0.0, (first, again)
-    veh.slave.freeInstance()
+    veh.free()
 
 
 def main(argv):
@@ -185,6 +190,8 @@ def main(argv):
     cosim_header, cosim = cosimulate(veh, ctl, stop_time, h)
     veh.slave.terminate()
     ctl.slave.terminate()
+    veh.free()
+    ctl.free()
     worst = compare(header, native, cosim_header, cosim)
     exact = [n for n, d in worst.items() if d == 0.0]
     inexact = {n: d for n, d in worst.items() if d != 0.0}
