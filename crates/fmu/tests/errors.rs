@@ -210,3 +210,25 @@ fn the_end_of_the_run_is_a_discard_and_terminates() {
     // The outputs stay readable.
     assert!(f.real("u_mps") > 10.0);
 }
+
+#[test]
+fn a_start_time_other_than_zero_shifts_the_scenario() {
+    // Scenario time 0 is the experiment's start: the run from 5 s matches the run from 0 s.
+    let run_from = |start: f64| {
+        let f = Fmu::new(FmuKind::Vehicle, "paper-8x8", None);
+        assert_eq!(f.setup(start, Some(start + 1.5)), OK);
+        assert_eq!(f.enter_init(), OK);
+        assert_eq!(f.exit_init(), OK);
+        for k in 0..150 {
+            assert_eq!(f.do_step(start + k as f64 * 0.01, 0.01), OK, "step {k}");
+        }
+        let mut t = 0.0;
+        // SAFETY: a live component and a writable double.
+        assert_eq!(unsafe { fmi2GetRealStatus(f.c, 2, &mut t) }, OK);
+        assert!((t - start - 1.5).abs() < 1e-9, "{t}");
+        (f.real("yaw_rate_radps"), f.real("delta1_rad"))
+    };
+    let (a, b) = (run_from(0.0), run_from(5.0));
+    assert_eq!(a, b);
+    assert!(a.1 > 0.0, "the step steer has begun by 1.5 s");
+}
