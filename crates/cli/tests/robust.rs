@@ -53,14 +53,13 @@ fn vehicle_check_refuses_what_simulate_would() {
         &multiaxle(&["vehicle", "check", &f]),
         &["stiff.toml", "wheel-hop"],
     );
-    // An undriven axle: the check said OK, then `simulate` failed without naming the file.
+    // An undriven axle used to pass the check and then fail in `simulate` without naming
+    // the file; undriven axles are now allowed, and the check and a run agree on it.
     let second_motor = car.rfind("motor = \"wheel\"").unwrap();
     let undriven = format!("{}{}", &car[..second_motor], &car[second_motor + 15..]);
     let f = write(&dir, "undriven.toml", &undriven);
-    refused(
-        &multiaxle(&["vehicle", "check", &f]),
-        &["undriven.toml", "axles[1].motor"],
-    );
+    let o = multiaxle(&["vehicle", "check", &f]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -484,6 +484,9 @@ fn ended(status: &Status, advanced: bool) -> Result<(), Failure> {
         Status::Ended(Outcome::Completed) => Err(Failure::discard(
             "the run has reached its stop time; no further step is possible",
         )),
+        Status::Ended(Outcome::Stopped { time_s }) => Err(Failure::discard(format!(
+            "the run was stopped at scenario time {time_s} s"
+        ))),
         Status::Ended(Outcome::Failed {
             kind,
             time_s,
