@@ -18,7 +18,9 @@
 
 use multiaxle_core::MAX_WHEELS;
 
-use crate::lower::{rule_based_distribution, safety_reduction, InitialDistribution};
+use crate::lower::{
+    initial_distribution, rule_based_distribution, safety_reduction, InitialDistribution,
+};
 use crate::wls::{self, ActiveSet, BoxWls, SolveStatus};
 
 /// A wheel motor's health as the controller is told it. Fault detection is out of scope: the
@@ -398,56 +400,67 @@ pub fn initial_distribution_weighted(
 fn rule_based(input: &AllocationInput<'_>, out: &mut AllocationOutput) -> AllocationReport {
     let n = input.len();
     let lambda = &input.lever_arm_m[..n];
-    let mut fz_eff = [0.0; MAX_WHEELS];
-    for j in 0..n {
-        fz_eff[j] = input.normal_load_n[j] * input.availability[j];
-    }
-    let fz_eff = &fz_eff[..n];
-    let fault = input.any_fault(n);
-    let fixed_total: f64 = input.fixed_force_n[..n].iter().sum();
-    let demand = if fault {
-        input.drive_force_n - fixed_total
-    } else {
-        input.drive_force_n
-    };
     let (fz, how) = (&input.normal_load_n[..n], input.initial_distribution);
-    initial_distribution_weighted(how, demand, fz, input.availability, &mut out.initial_n[..n]);
-    let mut m_z = input.yaw_moment_nm;
-    if fault {
-        let mut design = [0.0; MAX_WHEELS];
-        let (avail, fixed) = (input.design_availability, input.fixed_force_n);
-        initial_distribution_weighted(how, input.drive_force_n, fz, avail, &mut design[..n]);
+    // Every motor fully available (the paper's case): the paper's functions on the measured
+    // loads, nothing else. Otherwise the loads are weighted by availability.
+    let all_available = input.availability[..n].iter().all(|&a| a == 1.0);
+    let mut fz_weighted = [0.0; MAX_WHEELS];
+    let fz_eff = if all_available {
+        initial_distribution(how, input.drive_force_n, fz, &mut out.initial_n[..n]);
+        fz
+    } else {
         for j in 0..n {
-            m_z -= lambda[j] * (out.initial_n[j] + fixed[j] - design[j]);
+            fz_weighted[j] = fz[j] * input.availability[j];
+        }
+        &fz_weighted[..n]
+    };
+    let mut m_z = input.yaw_moment_nm;
+    if !all_available {
+        let fixed = &input.fixed_force_n[..n];
+        let fault = input.any_fault(n);
+        let demand = if fault {
+            input.drive_force_n - fixed.iter().sum::<f64>()
+        } else {
+            input.drive_force_n
+        };
+        let (avail, design) = (input.availability, input.design_availability);
+        initial_distribution_weighted(how, demand, fz, avail, &mut out.initial_n[..n]);
+        if fault {
+            let mut by_design = [0.0; MAX_WHEELS];
+            initial_distribution_weighted(how, input.drive_force_n, fz, design, &mut by_design);
+            for j in 0..n {
+                m_z -= lambda[j] * (out.initial_n[j] + fixed[j] - by_design[j]);
+            }
         }
     }
     rule_based_distribution(m_z, lambda, fz_eff, &mut out.yaw_adjustment_n[..n]);
     let want = input.safety_reduction_n;
     let applied = safety_reduction(want, lambda, fz_eff, &mut out.reduction_n[..n]);
-    let mut saturated = false;
+    let (mut saturated, mut f_sum, mut m_sum) = (false, 0.0, 0.0);
     for j in 0..n {
         let (lim, fixed) = (input.motor_limit_n[j], input.fixed_force_n[j]);
-        let fx = if input.availability[j] > 0.0 {
-            out.initial_n[j] + out.yaw_adjustment_n[j] - out.reduction_n[j]
+        let ((lo, hi), fx) = if input.availability[j] > 0.0 {
+            let fx = out.initial_n[j] + out.yaw_adjustment_n[j] - out.reduction_n[j];
+            ((-lim, lim), fx)
         } else {
-            fixed
-        };
-        let (lo, hi) = if input.availability[j] > 0.0 {
-            (-lim, lim)
-        } else {
-            (fixed, fixed)
+            ((fixed, fixed), fixed)
         };
         let fx_cl = clamp_box(fx, lo, hi);
         saturated |= fx != fx_cl;
         out.force_n[j] = fx_cl;
         out.bounds_n[j] = (lo, hi);
+        f_sum += fx_cl;
+        m_sum += lambda[j] * fx_cl;
     }
-    let mut rep = report_errors(input, out, n, input.drive_force_n - applied);
-    rep.saturated = saturated;
-    rep.safety_reduction_n = applied;
-    rep.safety_split_failed = want != 0.0 && applied == 0.0;
-    rep.sum_delta_f_a_n = out.yaw_adjustment_n[..n].iter().sum();
-    rep
+    AllocationReport {
+        saturated,
+        safety_reduction_n: applied,
+        safety_split_failed: want != 0.0 && applied == 0.0,
+        sum_delta_f_a_n: out.yaw_adjustment_n[..n].iter().sum(),
+        force_error_n: f_sum - (input.drive_force_n - applied),
+        yaw_moment_error_nm: m_sum - input.yaw_moment_nm,
+        ..AllocationReport::default()
+    }
 }
 
 /// `x` clamped into \[lo, hi\] like `f64::clamp`, but without its panic on NaN or crossed

@@ -149,19 +149,38 @@ pub struct SolveReport {
 /// bound for it would only make the iteration cycle.
 const MULTIPLIER_TOLERANCE: f64 = 1e-12;
 
+/// Iterations a warm start gets before the solver compares it with a projected cold start.
+const WARM_START_PATIENCE: u32 = 4;
+
 /// Solves `p` by the active-set method, starting from the warm start in `state` (made
 /// feasible and consistent with its working set first), for at most `max_iterations`
 /// iterations. Writes the point to `state.x` and leaves its working set there for the next
 /// solve. The result is always within the bounds.
 pub fn solve(p: &BoxWls<'_>, max_iterations: u32, state: &mut ActiveSet) -> SolveReport {
     let n = p.len();
-    start(p, state, n);
     let mut inv_sqrt_q = [0.0; MAX_WHEELS];
     for k in 0..n {
         inv_sqrt_q[k] = 1.0 / libm::sqrt(p.diagonal[k]);
     }
     let mut candidate = [0.0; MAX_WHEELS];
+    let mut warm = state.valid;
+    if warm {
+        start(p, state, n);
+    } else {
+        projected_start(p, state, &inv_sqrt_q, n, &mut candidate);
+    }
     for it in 1..=max_iterations {
+        // A warm start that has not converged after a few iterations is stale (the demand
+        // jumped): restart once from the projection, which needs fewer (worst case seen 28 →
+        // 12 iterations at 16 wheels) and costs nothing when the warm start is good.
+        if warm && it > WARM_START_PATIENCE {
+            warm = false;
+            let mut projected = ActiveSet::EMPTY;
+            projected_start(p, &mut projected, &inv_sqrt_q, n, &mut candidate);
+            if p.objective(&projected.x[..n]) < p.objective(&state.x[..n]) {
+                *state = projected;
+            }
+        }
         free_optimum(p, state, &inv_sqrt_q, n, &mut candidate);
         match blocking_step(p, state, &candidate, n) {
             Some((k, side, alpha)) => {
@@ -201,8 +220,8 @@ pub fn solve(p: &BoxWls<'_>, max_iterations: u32, state: &mut ActiveSet) -> Solv
 }
 
 /// Makes the warm start feasible and consistent with its working set: held variables sit on
-/// their bound, free ones keep their last value clamped into the box (p without a previous
-/// point); variables with equal bounds are held.
+/// their bound, free ones keep their last value clamped into the box; variables with equal
+/// bounds are held.
 fn start(p: &BoxWls<'_>, state: &mut ActiveSet, n: usize) {
     for k in 0..n {
         let (lo, hi) = (p.lower[k], p.upper[k]);
@@ -215,7 +234,7 @@ fn start(p: &BoxWls<'_>, state: &mut ActiveSet, n: usize) {
             -1 => lo,
             1 => hi,
             _ => {
-                let x = if state.valid && state.x[k].is_finite() {
+                let x = if state.x[k].is_finite() {
                     state.x[k]
                 } else {
                     p.preferred[k]
@@ -223,6 +242,39 @@ fn start(p: &BoxWls<'_>, state: &mut ActiveSet, n: usize) {
                 state.working[k] = 0;
                 x.clamp(lo, hi)
             }
+        };
+    }
+}
+
+/// A cold start: the unconstrained optimum projected onto the box, every clamped variable in
+/// the working set. An infeasible demand ends with most variables on a bound; starting there
+/// instead of at the preferred point saves about one iteration per such variable (33 → a
+/// few for 16 wheels).
+fn projected_start(
+    p: &BoxWls<'_>,
+    state: &mut ActiveSet,
+    inv_sqrt_q: &[f64; MAX_WHEELS],
+    n: usize,
+    scratch: &mut [f64; MAX_WHEELS],
+) {
+    for k in 0..n {
+        state.working[k] = if p.upper[k] > p.lower[k] { 0 } else { -1 };
+        state.x[k] = p.lower[k];
+    }
+    free_optimum(p, state, inv_sqrt_q, n, scratch);
+    for k in 0..n {
+        if state.working[k] != 0 {
+            continue;
+        }
+        let x = scratch[k];
+        (state.working[k], state.x[k]) = if x >= p.upper[k] {
+            (1, p.upper[k])
+        } else if x <= p.lower[k] {
+            (-1, p.lower[k])
+        } else if x.is_finite() {
+            (0, x)
+        } else {
+            (0, p.preferred[k].clamp(p.lower[k], p.upper[k]))
         };
     }
 }
@@ -249,12 +301,14 @@ fn free_optimum(
     let (mut r0, mut r1) = (p.target[0], p.target[1]);
     let mut e0 = [0.0; MAX_WHEELS];
     let mut e1 = [0.0; MAX_WHEELS];
-    let mut n0 = 0.0;
+    let (mut n0, mut a01, mut a11) = (0.0, 0.0, 0.0);
     for k in 0..n {
         if state.working[k] == 0 {
             e0[k] = sw0 * b0[k] * inv_sqrt_q[k];
             e1[k] = sw1 * b1[k] * inv_sqrt_q[k];
             n0 += e0[k] * e0[k];
+            a01 += e0[k] * e1[k];
+            a11 += e1[k] * e1[k];
             r0 -= b0[k] * p.preferred[k];
             r1 -= b1[k] * p.preferred[k];
         } else {
@@ -265,21 +319,24 @@ fn free_optimum(
     let d = [sw0 * r0, sw1 * r1];
     let n0 = libm::sqrt(n0);
     let inv_n0 = if n0 > 0.0 { 1.0 / n0 } else { 0.0 };
-    let mut c = 0.0;
+    let c = a01 * inv_n0;
+    // e1 ← a1 − (e0·a1) e0; repeated only if that cancelled more than half of |a1|
+    // (Kahan's "twice is enough" criterion), which a second pass then repairs.
+    let (mut c2, mut n1) = (0.0, 0.0);
     for k in 0..n {
         e0[k] *= inv_n0;
-        c += e0[k] * e1[k];
-    }
-    // e1 ← a1 − (e0·a1) e0, twice ("twice is enough" for two vectors).
-    let mut c2 = 0.0;
-    for k in 0..n {
         e1[k] -= c * e0[k];
         c2 += e0[k] * e1[k];
-    }
-    let mut n1 = 0.0;
-    for k in 0..n {
-        e1[k] -= c2 * e0[k];
         n1 += e1[k] * e1[k];
+    }
+    if n1 < 0.5 * a11 {
+        n1 = 0.0;
+        for k in 0..n {
+            e1[k] -= c2 * e0[k];
+            n1 += e1[k] * e1[k];
+        }
+    } else {
+        c2 = 0.0;
     }
     let n1 = libm::sqrt(n1);
     let zeta = small_ridge([[n0, 0.0], [c + c2, n1]], d);

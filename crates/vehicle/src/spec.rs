@@ -35,7 +35,8 @@ pub struct VehicleSpec {
     /// Formula set is `file = "x.tir"` with the optional `friction_circle_clamp = true`,
     /// default false: standard MF 5.2).
     pub tires: BTreeMap<String, toml::Table>,
-    /// In-wheel motor types by name; each driven axle names one.
+    /// In-wheel motor types by name; each driven axle names one (an axle that names none is
+    /// undriven).
     #[serde(default)]
     pub motors: BTreeMap<String, MotorSpec>,
     /// Settings of the direct-yaw-moment controller for this vehicle; every field has a
@@ -152,7 +153,10 @@ pub struct AxleSpec {
     pub wheel_inertia_kg_m2: f64,
     /// Name of the tire set in `[tires]`.
     pub tire: String,
-    /// Name of the motor type in `[motors]`; absent for an undriven axle.
+    /// Name of the motor type in `[motors]`; leave the field out for an undriven axle. Its
+    /// wheels then roll freely (no motor torque, no rotor inertia), the E-drive allocates the
+    /// drive force and the yaw moment over the driven wheels only and the M-drive splits its
+    /// even torque over them. At least one axle must be driven.
     #[serde(default)]
     pub motor: Option<String>,
     /// Compression travel from the static position at which a bump stop engages \[m\]; give it
