@@ -27,15 +27,34 @@ pub fn gains(vehicle: &str, speeds: &str, out: &Path) -> Result<Vec<PathBuf>, St
     Ok(written)
 }
 
+/// The controller options of `simulate`.
+pub struct ControllerChoice<'a> {
+    /// `both` or a name of `multiaxle_sim::assemble::CONTROLLER_NAMES`.
+    pub name: &'a str,
+    /// A name of `multiaxle_sim::assemble::REFERENCE_NAMES`.
+    pub reference: &'a str,
+    /// Wear weight of `edrive-wear` \[–\].
+    pub wear_weight: Option<f64>,
+}
+
 /// `multiaxle simulate`.
 pub fn simulate(
     scenario: &Path,
     vehicle: &str,
-    controller: &str,
+    choice: &ControllerChoice,
     out: Option<&Path>,
     plant_step_s: Option<f64>,
 ) -> Result<(), String> {
-    use multiaxle_sim::run::{run_both, run_with_progress, ControllerKind, RunOptions};
+    use multiaxle_sim::assemble::{controller_params, DriveVariant};
+    use multiaxle_sim::run::{run_both_with_params, run_with_params, RunOptions};
+    let controller = choice.name;
+    let single = if controller == "both" {
+        "edrive"
+    } else {
+        controller
+    };
+    let variant = DriveVariant::parse(single, choice.reference, choice.wear_weight)
+        .map_err(|e| format!("--controller/--reference/--wear-weight: {e}"))?;
     if let Some(h) = plant_step_s {
         if !(h.is_finite() && h > 0.0) {
             return Err(format!(
@@ -50,6 +69,7 @@ pub fn simulate(
     let sc = multiaxle_scenario::Scenario::from_file(scenario).map_err(|e| e.to_string())?;
     let v = Vehicle::from_name_or_path(vehicle).map_err(|e| e.to_string())?;
     multiaxle_sim::assemble::check_buildable(vehicle, &v).map_err(|e| e.to_string())?;
+    let params = variant.apply(&controller_params(&v).map_err(|e| e.to_string())?);
     let target = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
@@ -65,7 +85,8 @@ pub fn simulate(
     let mut failures = Vec::new();
     let json = match controller {
         "both" => {
-            let (e, m, c) = run_both(&sc, &v, &options, &mut tick).map_err(|e| e.to_string())?;
+            let (e, m, c) = run_both_with_params(&sc, &v, &params, &options, &mut tick)
+                .map_err(|e| e.to_string())?;
             bar.finish_and_clear();
             written.extend(
                 multiaxle_report::run_outputs::write_run_files(&dir, &e, "edrive")
@@ -109,14 +130,10 @@ pub fn simulate(
             );
             serde_json::json!({ "edrive": e.summary, "mdrive": m.summary, "comparison": c })
         }
-        single => {
-            let kind = if single == "mdrive" {
-                ControllerKind::Mdrive
-            } else {
-                ControllerKind::Edrive
-            };
-            let r =
-                run_with_progress(&sc, &v, kind, &options, &mut tick).map_err(|e| e.to_string())?;
+        _ => {
+            let kind = variant.kind;
+            let r = run_with_params(&sc, &v, &params, kind, &options, &mut tick)
+                .map_err(|e| e.to_string())?;
             bar.finish_and_clear();
             written.extend(
                 multiaxle_report::run_outputs::write_run_files(&dir, &r, "")

@@ -47,9 +47,19 @@ enum Command {
         /// Vehicle file, or the name of a built-in vehicle.
         #[arg(long, default_value = multiaxle_vehicle::DEFAULT_VEHICLE)]
         vehicle: String,
-        /// edrive, mdrive, or both (the paper's comparison: M-drive follows the E-drive speed).
-        #[arg(long, default_value = "edrive", value_parser = ["edrive", "mdrive", "both"])]
+        /// edrive (the paper's controller, rule-based allocation), edrive-wls (optimal
+        /// allocation), edrive-wear (wear-aware optimal allocation), mdrive (the baseline), or
+        /// both (the paper's comparison of edrive and mdrive: M-drive follows the E-drive speed).
+        #[arg(long, default_value = "edrive", value_parser = ["edrive", "edrive-wls", "edrive-wear", "mdrive", "both"])]
         controller: String,
+        /// The E-drive's reference model, against which both drives are judged: paper (eq. (16))
+        /// or friction-limited (yaw rate bounded by 0.85 μ g / u, as production ESC).
+        #[arg(long, default_value = "paper", value_parser = ["paper", "friction-limited"])]
+        reference: String,
+        /// Wear weight of edrive-wear [–] (default 0.1): larger trades yaw-moment tracking for
+        /// less tire friction power.
+        #[arg(long)]
+        wear_weight: Option<f64>,
         /// Output folder; default `out/<scenario name>`.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -127,9 +137,21 @@ fn main() -> ExitCode {
             scenario,
             vehicle,
             controller,
+            reference,
+            wear_weight,
             out,
             plant_step,
-        } => commands::simulate(&scenario, &vehicle, &controller, out.as_deref(), plant_step),
+        } => commands::simulate(
+            &scenario,
+            &vehicle,
+            &commands::ControllerChoice {
+                name: &controller,
+                reference: &reference,
+                wear_weight,
+            },
+            out.as_deref(),
+            plant_step,
+        ),
         Command::Replay {
             run_dir,
             out,

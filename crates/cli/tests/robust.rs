@@ -59,7 +59,12 @@ fn vehicle_check_refuses_what_simulate_would() {
     let undriven = format!("{}{}", &car[..second_motor], &car[second_motor + 15..]);
     let f = write(&dir, "undriven.toml", &undriven);
     let o = multiaxle(&["vehicle", "check", &f]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -5,7 +5,7 @@
 
 use multiaxle_control::lower::MotorEnvelope;
 use multiaxle_control::upper::LqrWeights;
-use multiaxle_control::{ConfigError, ControllerParams, WheelParams};
+use multiaxle_control::{Allocation, ConfigError, ControllerParams, ReferenceModel, WheelParams};
 use multiaxle_vehicle::{MotorSpec, Vehicle};
 
 /// Why a controller could not be assembled.
@@ -57,6 +57,124 @@ pub fn controller_params(vehicle: &Vehicle) -> Result<ControllerParams, Assemble
         c.lqr_yaw_moment_max_nm.unwrap_or(default_m_max),
     );
     Ok(params)
+}
+
+/// A drive controller as named on the command line, in Python and in sweeps: the drive
+/// (E-drive or the M-drive baseline), and for the E-drive its allocation and reference model.
+/// The one place these names are defined.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriveVariant {
+    /// E-drive or M-drive.
+    pub kind: crate::run::ControllerKind,
+    /// How the E-drive distributes its yaw moment (unused by the M-drive).
+    pub allocation: Allocation,
+    /// The E-drive's reference model; the M-drive run is judged against the same reference.
+    pub reference: ReferenceModel,
+}
+
+/// The controller names [`DriveVariant::parse`] accepts, with what each is.
+pub const CONTROLLER_NAMES: [(&str, &str); 4] = [
+    (
+        "edrive",
+        "the paper's direct-yaw-moment controller with its rule-based allocation",
+    ),
+    (
+        "edrive-wls",
+        "the same with the optimal (weighted least squares) allocation",
+    ),
+    (
+        "edrive-wear",
+        "the same with the wear-aware optimal allocation",
+    ),
+    (
+        "mdrive",
+        "the mechanical-driveline baseline (even torque, no yaw control)",
+    ),
+];
+
+/// The reference names [`DriveVariant::parse`] accepts.
+pub const REFERENCE_NAMES: [&str; 2] = ["paper", "friction-limited"];
+
+/// Wear weight w_W of `edrive-wear` when none is given \[–\]: the allocation then trades a
+/// little yaw-moment tracking for friction power (see `WlsSettings::wear_weight`).
+pub const DEFAULT_WEAR_WEIGHT: f64 = 0.1;
+
+impl DriveVariant {
+    /// The variant `controller` (one of [`CONTROLLER_NAMES`]) with `reference` (one of
+    /// [`REFERENCE_NAMES`]); `wear_weight` \[–\] for `edrive-wear` (default
+    /// [`DEFAULT_WEAR_WEIGHT`]). The error lists the names that exist.
+    pub fn parse(
+        controller: &str,
+        reference: &str,
+        wear_weight: Option<f64>,
+    ) -> Result<Self, String> {
+        use crate::run::ControllerKind;
+        let (kind, allocation) = match controller {
+            "edrive" => (ControllerKind::Edrive, Allocation::RuleBased),
+            "edrive-wls" => (ControllerKind::Edrive, Allocation::wls()),
+            "edrive-wear" => {
+                let w = wear_weight.unwrap_or(DEFAULT_WEAR_WEIGHT);
+                if !(w.is_finite() && w >= 0.0) {
+                    return Err(format!("wear weight must be a finite number >= 0, got {w}"));
+                }
+                (ControllerKind::Edrive, Allocation::wear_aware(w))
+            }
+            "mdrive" => (ControllerKind::Mdrive, Allocation::RuleBased),
+            other => {
+                let names: Vec<&str> = CONTROLLER_NAMES.iter().map(|(n, _)| *n).collect();
+                return Err(format!(
+                    "unknown controller `{other}`; one of {}",
+                    names.join(", ")
+                ));
+            }
+        };
+        if wear_weight.is_some() && controller != "edrive-wear" {
+            return Err(format!(
+                "a wear weight applies to edrive-wear only, not to `{controller}`"
+            ));
+        }
+        let reference = match reference {
+            "paper" => ReferenceModel::Paper,
+            "friction-limited" => ReferenceModel::friction_limited(),
+            other => {
+                return Err(format!(
+                    "unknown reference `{other}`; one of {}",
+                    REFERENCE_NAMES.join(", ")
+                ))
+            }
+        };
+        Ok(Self {
+            kind,
+            allocation,
+            reference,
+        })
+    }
+
+    /// `params` with this variant's allocation and reference.
+    pub fn apply(&self, params: &ControllerParams) -> ControllerParams {
+        let mut p = *params;
+        p.allocation = self.allocation;
+        p.reference = self.reference;
+        p
+    }
+}
+
+/// Name of an allocation as written in `summary.json`: `rule_based`, `wls` or
+/// `wear_aware_wls` (a WLS with a wear weight > 0).
+pub fn allocation_name(a: &Allocation) -> &'static str {
+    match a {
+        Allocation::Wls(s) if s.wear_weight > 0.0 => "wear_aware_wls",
+        Allocation::Wls(_) => "wls",
+        _ => "rule_based",
+    }
+}
+
+/// Name of a reference model as written in `summary.json`: `paper` or `friction_limited`.
+pub fn reference_name(r: &ReferenceModel) -> &'static str {
+    match r {
+        ReferenceModel::FrictionLimited { .. } => "friction_limited",
+        _ => "paper",
+    }
 }
 
 /// Everything `simulate` builds from a vehicle before its first step, built once so that

@@ -244,6 +244,11 @@ pub struct Summary {
     pub vehicle: String,
     /// Controller.
     pub controller: ControllerKind,
+    /// The E-drive's allocation: `rule_based` (the paper's), `wls` or `wear_aware_wls`
+    /// (for the M-drive: that of the E-drive whose reference judges it).
+    pub allocation: String,
+    /// The reference model the errors are measured against: `paper` or `friction_limited`.
+    pub reference: String,
     /// How the run ended.
     pub outcome: Outcome,
     /// Simulated time \[s\].
@@ -368,6 +373,7 @@ pub(crate) fn summarize(
     scenario: &Scenario,
     vehicle_name: &str,
     controller: ControllerKind,
+    params: &ControllerParams,
     outcome: Outcome,
     simulated_s: f64,
     ts: &TimeSeries,
@@ -461,6 +467,8 @@ pub(crate) fn summarize(
         scenario: scenario.name.clone(),
         vehicle: vehicle_name.to_string(),
         controller,
+        allocation: crate::assemble::allocation_name(&params.allocation).to_string(),
+        reference: crate::assemble::reference_name(&params.reference).to_string(),
         outcome,
         simulated_s,
         max_yaw_rate_error_radps: yaw_err.max_abs,
@@ -581,9 +589,23 @@ pub fn run_both(
     options: &RunOptions,
     progress: &mut dyn FnMut(f64),
 ) -> Result<(RunResult, RunResult, Comparison), RunError> {
-    let e = run_with_progress(
+    let params = controller_params(vehicle)?;
+    run_both_with_params(scenario, vehicle, &params, options, progress)
+}
+
+/// [`run_both`] with the controller parameters given (e.g. another allocation or reference
+/// model, see [`crate::assemble::DriveVariant`]).
+pub fn run_both_with_params(
+    scenario: &Scenario,
+    vehicle: &Vehicle,
+    params: &ControllerParams,
+    options: &RunOptions,
+    progress: &mut dyn FnMut(f64),
+) -> Result<(RunResult, RunResult, Comparison), RunError> {
+    let e = run_with_params(
         scenario,
         vehicle,
+        params,
         ControllerKind::Edrive,
         options,
         &mut |f| progress(0.5 * f),
@@ -593,9 +615,10 @@ pub fn run_both(
         speed_trace: Some(trace),
         ..options.clone()
     };
-    let m = run_with_progress(
+    let m = run_with_params(
         scenario,
         vehicle,
+        params,
         ControllerKind::Mdrive,
         &options,
         &mut |f| progress(0.5 + 0.5 * f),

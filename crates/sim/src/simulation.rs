@@ -108,6 +108,7 @@ pub struct Simulation {
     vehicle_name: String,
     rated_load_n: f64,
     kind: ControllerKind,
+    params: ControllerParams,
     plant: Plant,
     drive: DriveController,
     /// The M-drive run keeps an E-drive controller as observer of the reference model, so
@@ -176,6 +177,7 @@ impl Simulation {
             vehicle_name: vehicle.name().to_string(),
             rated_load_n: vehicle.tire(0).properties().rated_load_n,
             kind: controller,
+            params: *params,
             drive,
             observer,
             driver,
@@ -364,6 +366,7 @@ impl Simulation {
             &self.scenario,
             &self.vehicle_name,
             self.kind,
+            &self.params,
             outcome,
             self.simulated_s,
             &self.series,
