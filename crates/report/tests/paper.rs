@@ -158,3 +158,32 @@ fn report_renders_in_headless_chromium_with_every_figure() {
         bytes.len()
     );
 }
+
+#[test]
+fn the_allocation_section_has_the_comparison_and_the_whole_fault_study() {
+    let dir = report();
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(html.contains("Beyond the paper: allocation"));
+    let faults = std::fs::read_to_string(dir.join("data/allocation_faults.csv")).unwrap();
+    let rows: Vec<&str> = faults.lines().skip(1).collect();
+    for allocation in ["paper rules", "optimal (WLS)"] {
+        let mine: Vec<&&str> = rows.iter().filter(|r| r.starts_with(allocation)).collect();
+        // The fault-free run, 16 single failures, 120 pairs; every wheel fails alone once.
+        assert_eq!(mine.len(), 1 + 16 + 120, "{allocation}");
+        let singles = mine.iter().filter(|r| {
+            let w = r.split(',').nth(1).unwrap_or("");
+            !w.contains('+') && w != "none"
+        });
+        assert_eq!(singles.count(), 16, "{allocation}");
+    }
+    let compare = std::fs::read_to_string(dir.join("data/allocation_compare.csv")).unwrap();
+    // Seven cases (the lane change, six step steers) × six controllers.
+    assert_eq!(compare.lines().count(), 1 + 7 * 6);
+    for name in [
+        "optimal (WLS)",
+        "wear-aware WLS",
+        "friction-limited reference",
+    ] {
+        assert!(compare.contains(name), "{name}");
+    }
+}

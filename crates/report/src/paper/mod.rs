@@ -5,6 +5,7 @@
 //! [`build`] runs the experiments ([`experiments`]), judges the claims ([`claims`]) and
 //! writes the files atomically; the page itself is assembled in [`html`].
 
+pub mod allocation;
 pub mod claims;
 pub mod experiments;
 pub mod html;
@@ -213,13 +214,17 @@ pub fn build(
     let vehicle = Vehicle::from_name_or_path(&options.vehicle)
         .map_err(|e| PaperError::Vehicle(e.to_string()))?;
     let ex = run_experiments(&vehicle, &options.experiments, progress)?;
+    let study = allocation::run(&ex, progress)?;
     progress("judging the claims and writing the report");
     let claims = claims::evaluate(&ex);
     let mut w = Writer {
         out: options.out.clone(),
         written: Vec::new(),
     };
-    let sections = sections(&ex, &mut w)?;
+    let mut sections = sections(&ex, &mut w)?;
+    // Beyond the paper's own experiments, before the vehicle's description.
+    let at = sections.len().saturating_sub(1);
+    sections.insert(at, allocation::section(&study, &mut w)?);
     let text = serde_json::to_string_pretty(&serde_json::json!({
         "vehicle": vehicle.name(),
         "claims": claims,
