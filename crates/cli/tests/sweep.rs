@@ -49,8 +49,17 @@ fn a_killed_sweep_resumes_and_shards_merge_to_the_unsharded_table() {
     let plan_s = plan.to_str().unwrap();
     let out = |name: &str| dir.join(name).to_str().unwrap().to_string();
 
-    let stdout = ok(&multiaxle(&["sweep", plan_s, "--check"]));
-    assert!(stdout.contains("200 runs"), "{stdout}");
+    let stdout = ok(&multiaxle(&[
+        "sweep",
+        plan_s,
+        "--check",
+        "--out",
+        &out("one"),
+    ]));
+    assert!(
+        stdout.contains("200 runs") && stdout.contains("nothing run yet"),
+        "{stdout}"
+    );
 
     ok(&multiaxle(&[
         "sweep",
@@ -74,45 +83,8 @@ fn a_killed_sweep_resumes_and_shards_merge_to_the_unsharded_table() {
         std::fs::read(dir.join("two/results.csv")).unwrap()
     );
 
-    // Kill it after some runs have finished (SIGKILL: no chance to clean up), then restart.
-    let mut child = bin()
-        .args(["sweep", plan_s, "--jobs", "2", "--out", &out("killed")])
-        .spawn()
-        .unwrap();
-    let runs = dir.join("killed/runs");
-    for _ in 0..2000 {
-        let n = std::fs::read_dir(&runs).map(|d| d.count()).unwrap_or(0);
-        if n >= 3 {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(1));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
-    // Every row file left behind is one whole row.
-    for e in std::fs::read_dir(&runs).unwrap() {
-        let p = e.unwrap().path();
-        let name = p.file_name().unwrap().to_string_lossy().into_owned();
-        if name.starts_with('.') {
-            continue; // a temporary file of an interrupted write
-        }
-        let text = std::fs::read_to_string(&p).unwrap();
-        assert!(
-            text.ends_with('\n') && text.lines().count() == 1,
-            "{name}: {text:?}"
-        );
-    }
-    let stdout = ok(&multiaxle(&["sweep", plan_s, "--out", &out("killed")]));
-    assert!(stdout.contains("wrote"), "{stdout}");
-    // It was interrupted part-way: some runs were found done, the rest run now.
-    assert!(
-        !stdout.contains(" 0 done before") && !stdout.contains(" 0 run now"),
-        "{stdout}"
-    );
-    assert_eq!(
-        reference,
-        std::fs::read(dir.join("killed/results.csv")).unwrap()
-    );
+    // Kill -9 in the middle of a chunk (chunks of 5 rows), then resume.
+    kill_mid_chunk_and_resume(plan_s, &dir.join("killed"), &reference);
 
     // Shards 1/2 and 2/2, merged.
     for k in ["1/2", "2/2"] {
@@ -140,6 +112,32 @@ fn a_killed_sweep_resumes_and_shards_merge_to_the_unsharded_table() {
         std::fs::read(dir.join("merged/results.csv")).unwrap()
     );
 
+    // The check before a merge reads the indexes only.
+    let stdout = ok(&multiaxle(&[
+        "sweep",
+        "merge",
+        "--check",
+        &out("shard1"),
+        &out("shard2"),
+    ]));
+    assert!(stdout.contains("all 200 runs"), "{stdout}");
+    let stdout = ok(&multiaxle(&[
+        "sweep",
+        plan_s,
+        "--check",
+        "--shard",
+        "1/2",
+        "--out",
+        &out("shard1"),
+    ]));
+    assert!(
+        stdout.contains("100 of 100 runs done, in 1 chunks"),
+        "{stdout}"
+    );
+    let o = multiaxle(&["sweep", "merge", "--check", &out("shard1")]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("100 of 200 runs"));
+
     // Merging an incomplete set fails with a message, not a panic.
     let o = multiaxle(&["sweep", "merge", &out("shard1"), "--out", &out("bad")]);
     assert!(!o.status.success());
@@ -152,6 +150,98 @@ fn a_killed_sweep_resumes_and_shards_merge_to_the_unsharded_table() {
     let o = multiaxle(&["sweep", plan_s, "--shard", "3/2"]);
     assert!(!o.status.success());
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Ids of the rows of the chunk files that the whole lines of `dir/index.csv` list, read as
+/// plain CSV.
+fn committed_ids(dir: &Path) -> Vec<usize> {
+    let index = std::fs::read_to_string(dir.join("index.csv")).unwrap_or_default();
+    let mut ids = Vec::new();
+    for line in index
+        .split_inclusive('\n')
+        .skip(1)
+        .filter(|l| l.ends_with('\n'))
+    {
+        let name = line.split(',').next().unwrap();
+        let text = std::fs::read_to_string(dir.join("chunks").join(name)).unwrap();
+        let rows: Vec<&str> = text.lines().skip(1).collect();
+        let listed: usize = line.split(',').nth(3).unwrap().parse().unwrap();
+        assert_eq!(rows.len(), listed, "{name}: a chunk on disk is whole");
+        ids.extend(
+            rows.iter()
+                .map(|r| r.split(',').next().unwrap().parse::<usize>().unwrap()),
+        );
+    }
+    ids
+}
+
+/// The number before `what` in `text` ("12 done before").
+fn count_before(text: &str, what: &str) -> usize {
+    let head = &text[..text.find(what).unwrap_or_else(|| panic!("{what}: {text}"))];
+    head.split_whitespace().last().unwrap().parse().unwrap()
+}
+
+/// Issue 15: SIGKILL while a sweep fills a chunk loses only that chunk's unfinished runs.
+/// Counts rows: every row in a recorded chunk before the kill is kept (not run again), the
+/// resumed call runs exactly the others, and the final table has each run once.
+fn kill_mid_chunk_and_resume(plan: &str, out: &Path, reference: &[u8]) {
+    let out_s = out.to_str().unwrap();
+    let args = [
+        "sweep",
+        plan,
+        "--jobs",
+        "2",
+        "--chunk-rows",
+        "5",
+        "--out",
+        out_s,
+    ];
+    let mut child = bin().args(args).spawn().unwrap();
+    // Wait for three finished chunks, so that the kill falls in the middle of the sweep.
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    while committed_ids(out).len() < 15 && std::time::Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        !out.join("results.csv").exists(),
+        "the sweep ended before it was killed; give the test plan more runs"
+    );
+    let before = committed_ids(out);
+    assert!(before.len() >= 15, "no chunk within 60 s");
+    assert_eq!(before.len() % 5, 0, "only whole chunks of 5 are recorded");
+    assert_eq!(
+        before,
+        (0..before.len()).collect::<Vec<_>>(),
+        "chunks in run order"
+    );
+
+    let stdout = ok(&multiaxle(&args));
+    assert!(stdout.contains("wrote"), "{stdout}");
+    let kept = count_before(&stdout, "done before");
+    let ran = count_before(&stdout, "run now");
+    assert_eq!(kept, before.len(), "every recorded row is kept: {stdout}");
+    assert_eq!(
+        ran,
+        200 - kept,
+        "only the unrecorded runs are run again: {stdout}"
+    );
+    let after = committed_ids(out);
+    assert_eq!(
+        after,
+        (0..200).collect::<Vec<_>>(),
+        "each run once in the chunks"
+    );
+    let table = std::fs::read(out.join("results.csv")).unwrap();
+    let text = String::from_utf8(table.clone()).unwrap();
+    let ids: Vec<usize> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(ids, (0..200).collect::<Vec<_>>(), "no run lost or doubled");
+    assert_eq!(reference, &table[..]);
 }
 
 #[test]
@@ -178,10 +268,27 @@ fn bench_json_lists_the_standard_runs() {
 
 #[test]
 fn the_shipped_plan_of_the_slurm_example_checks() {
-    // README's job-array script runs `plans/mu-speed-mass.toml`; it must exist and be valid,
-    // with the run count docs/sweeps.md states for it.
-    let plan = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../plans/mu-speed-mass.toml");
-    let out = multiaxle(&["sweep", plan.to_str().unwrap(), "--check"]);
+    // The job-array script (which README and docs/sweeps.md submit, and CI runs on a real
+    // Slurm cluster) defaults to a shipped plan; it must exist and be valid, with the run
+    // count docs/sweeps.md states for it.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let script = std::fs::read_to_string(root.join("scripts/slurm-array.sh")).unwrap();
+    let default_plan = script
+        .lines()
+        .find_map(|l| l.strip_prefix("plan=${1:-"))
+        .and_then(|l| l.strip_suffix('}'))
+        .expect("slurm-array.sh sets plan=${1:-PLAN}");
+    assert_eq!(default_plan, "plans/mu-speed-mass.toml");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    assert!(
+        readme.contains("sbatch --array=1-16 scripts/slurm-array.sh plans/mu-speed-mass.toml"),
+        "README submits the shipped script"
+    );
+    let out = multiaxle(&[
+        "sweep",
+        root.join(default_plan).to_str().unwrap(),
+        "--check",
+    ]);
     let text = ok(&out);
     assert!(text.contains("672 runs"), "{text}");
 }

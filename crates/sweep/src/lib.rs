@@ -1,15 +1,18 @@
 //! Parameter sweeps over vehicle, scenario and controller settings: plans ([`plan`]), runs in
-//! parallel, resumable after an interruption, and split into shards for a cluster
-//! ([`store`]); and the speed benchmark of the standard runs ([`mod@bench`]).
+//! parallel ([`pipeline`]), stored in chunk files with an index so that a sweep resumes after
+//! an interruption and scales to millions of runs ([`store`]), split into shards for a cluster
+//! and joined again ([`mod@merge`]); and the speed benchmark of the standard runs ([`mod@bench`]).
 //!
 //! Every run has a run id, its index in the full plan, and its row depends only on the plan
 //! and that id. That is what makes the results table the same bytes whatever the number of
-//! threads, the interruptions and the shards.
+//! threads, the interruptions, the chunk sizes and the shards.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod bench;
 pub mod exec;
+pub mod merge;
+pub mod pipeline;
 pub mod plan;
 pub mod sample;
 pub mod store;
@@ -19,8 +22,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
+pub use merge::Coverage;
+pub use pipeline::{Chunking, MAX_CHUNK_ROWS};
 pub use plan::{Plan, PlanError};
-pub use store::Manifest;
+pub use store::{FolderStatus, Manifest};
 
 /// Why a sweep could not be run or merged (a run that fails is a row, not an error).
 #[derive(Debug, thiserror::Error)]
@@ -97,6 +102,8 @@ pub struct SweepOptions {
     pub shard: Shard,
     /// Stop after this many new runs (to fit a time limit; rerun to go on).
     pub max_runs: Option<usize>,
+    /// When a chunk of rows is written.
+    pub chunking: Chunking,
 }
 
 /// What a call of [`run_sweep`] did.
@@ -110,10 +117,16 @@ pub struct SweepReport {
     pub already_done: usize,
     /// Runs done by this call.
     pub ran: usize,
-    /// Runs of the slice whose status is not `completed` (failed, error, panic).
+    /// Runs of the slice whose status is not `completed` (failed, error, panic), of those
+    /// finished so far.
     pub not_completed: usize,
     /// The results table, once the slice is complete.
     pub table: Option<PathBuf>,
+    /// Chunks written by this call.
+    pub chunks_written: usize,
+    /// Index lines dropped on opening the folder, whose runs were done again: a chunk file
+    /// missing or of another size, a line torn by a kill.
+    pub chunks_dropped: usize,
 }
 
 /// The header line of `plan`'s results table.
@@ -146,6 +159,7 @@ pub fn manifest(plan: &Plan) -> Manifest {
         fingerprint: fingerprint(plan),
         runs: plan.run_count(),
         header: header_line(plan),
+        store: store::STORE_VERSION,
     }
 }
 
@@ -155,9 +169,17 @@ pub fn rows(plan: &Plan, ids: &[usize]) -> Vec<String> {
     ids.par_iter().map(|&id| exec::execute(plan, id)).collect()
 }
 
+/// Worker threads for `jobs` (0: one per core).
+fn threads(jobs: usize) -> usize {
+    if jobs > 0 {
+        return jobs;
+    }
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
 /// Runs the slice `options.shard` of `plan` into `options.out`, skipping runs finished by an
 /// earlier call, and writes `results.csv` once the slice is complete. `progress(done, total)`
-/// is called from the worker threads as runs finish (done counts the earlier ones too).
+/// is called as runs finish (done counts the earlier ones too).
 pub fn run_sweep(
     plan: &Plan,
     options: &SweepOptions,
@@ -169,78 +191,84 @@ pub fn run_sweep(
             options.jobs
         )));
     }
+    options.chunking.check()?;
     let m = manifest(plan);
-    store::prepare(&options.out, &m, &plan.text)?;
+    let mut folder = store::Folder::open(&options.out, &m, &plan.text)?;
     let shard = options.shard;
-    let slice: Vec<usize> = shard.ids(m.runs).collect();
-    let finished = store::finished_rows(&options.out, m.runs, &m.header)?;
-    let already_done = slice.iter().filter(|id| finished.contains_key(id)).count();
-    let mut todo: Vec<usize> = slice
-        .iter()
-        .copied()
-        .filter(|id| !finished.contains_key(id))
+    let slice_runs = shard.ids(m.runs).count();
+    let mut todo: Vec<usize> = shard
+        .ids(m.runs)
+        .filter(|&id| !folder.is_done(id))
         .collect();
+    let already_done = slice_runs - todo.len();
     if let Some(limit) = options.max_runs {
         todo.truncate(limit);
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.jobs)
-        .build()
-        .map_err(|e| SweepError::Args(format!("cannot start {} threads: {e}", options.jobs)))?;
     let done = AtomicUsize::new(already_done);
-    progress(already_done, slice.len());
-    let out = &options.out;
-    pool.install(|| {
-        todo.par_iter()
-            .try_for_each(|&id| -> Result<(), SweepError> {
-                let row = exec::execute(plan, id);
-                multiaxle_report::write_atomic(&store::run_file(out, id), row.as_bytes())?;
-                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                progress(n, slice.len());
-                Ok(())
+    progress(already_done, slice_runs);
+    let before = folder.chunks().len();
+    pipeline::run_in_chunks(
+        plan,
+        &todo,
+        threads(options.jobs),
+        shard.count,
+        options.chunking,
+        &|| progress(done.fetch_add(1, Ordering::Relaxed) + 1, slice_runs),
+        &mut |first, rows| folder.commit(first, shard.count, rows),
+    )?;
+    let chunks_written = folder.chunks().len() - before;
+    let complete = shard.ids(m.runs).all(|id| folder.is_done(id));
+    let (table, not_completed) = if complete {
+        let sources = folder
+            .chunks()
+            .iter()
+            .map(|c| merge::Source::Chunk {
+                dir: options.out.clone(),
+                chunk: c.clone(),
             })
-    })?;
-
-    let finished = store::finished_rows(out, m.runs, &m.header)?;
-    let mine: std::collections::BTreeMap<usize, String> = finished
-        .into_iter()
-        .filter(|(id, _)| shard.contains(*id))
-        .collect();
-    let not_completed = mine
-        .values()
-        .filter(|row| !row_status_is(row, &m.header, "completed"))
-        .count();
-    let table = if mine.len() == slice.len() {
-        Some(store::write_table(out, &m.header, &mine)?)
+            .collect();
+        let t = merge::write_table(&options.out, &m.header, sources, shard.ids(m.runs))?;
+        (Some(t.path), t.not_completed)
     } else {
-        None
+        (None, not_completed_so_far(folder.chunks(), shard))
     };
     Ok(SweepReport {
         plan_runs: m.runs,
-        slice_runs: slice.len(),
+        slice_runs,
         already_done,
         ran: todo.len(),
         not_completed,
         table,
+        chunks_written,
+        chunks_dropped: folder.dropped(),
     })
 }
 
-/// Whether the `status` field of `row` is `status`.
-fn row_status_is(row: &str, header: &str, status: &str) -> bool {
-    let Some(col) = header.split(',').position(|c| c == "status") else {
-        return false;
-    };
-    let mut r = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .from_reader(row.as_bytes());
-    r.records()
-        .next()
-        .and_then(Result::ok)
-        .and_then(|rec| rec.get(col).map(|s| s == status))
-        .unwrap_or(false)
+/// Rows not completed in the chunks of `shard`, from the index counts (no chunk is read).
+/// A chunk belongs to the slice if all its runs do; the same chunk listed twice counts once.
+fn not_completed_so_far(chunks: &[store::Chunk], shard: Shard) -> usize {
+    let mine: std::collections::BTreeMap<String, usize> = chunks
+        .iter()
+        .filter(|c| shard.contains(c.first) && c.stride % shard.count == 0)
+        .map(|c| (c.file_name(), c.not_completed))
+        .collect();
+    mine.values().sum()
 }
 
-/// Merges shard folders into `out` (see [`store::merge`]); returns the table and its rows.
+/// What `dir` holds of `plan`'s slice `shard`, from its index alone; `None` if it holds no
+/// sweep yet.
+pub fn status(plan: &Plan, dir: &Path, shard: Shard) -> Result<Option<FolderStatus>, SweepError> {
+    let m = manifest(plan);
+    store::folder_status(dir, &m, shard.ids(m.runs))
+}
+
+/// Merges shard folders into `out` (see [`merge::merge`]); returns the table and its rows.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(PathBuf, usize), SweepError> {
-    store::merge(dirs, out)
+    merge::merge(dirs, out)
+}
+
+/// Checks, from their indexes alone, that `dirs` hold every run of one plan (see
+/// [`merge::check`]).
+pub fn merge_check(dirs: &[PathBuf]) -> Result<Coverage, SweepError> {
+    merge::check(dirs)
 }

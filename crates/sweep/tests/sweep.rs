@@ -2,7 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
-use multiaxle_sweep::{merge, run_sweep, Plan, Shard, SweepOptions, SweepReport};
+use multiaxle_sweep::store::{self, Chunk};
+use multiaxle_sweep::{merge, run_sweep, Chunking, Plan, Shard, SweepOptions, SweepReport};
 
 fn plan() -> Plan {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny.toml");
@@ -15,6 +16,16 @@ fn temp_dir(name: &str) -> PathBuf {
     d
 }
 
+fn options(out: &Path, jobs: usize, shard: Shard, max_runs: Option<usize>) -> SweepOptions {
+    SweepOptions {
+        out: out.to_path_buf(),
+        jobs,
+        shard,
+        max_runs,
+        chunking: Chunking::default(),
+    }
+}
+
 fn sweep(
     plan: &Plan,
     out: &Path,
@@ -22,13 +33,44 @@ fn sweep(
     shard: Shard,
     max_runs: Option<usize>,
 ) -> SweepReport {
-    let options = SweepOptions {
-        out: out.to_path_buf(),
-        jobs,
-        shard,
-        max_runs,
-    };
-    run_sweep(plan, &options, &|_, _| {}).unwrap_or_else(|e| panic!("{e}"))
+    run_sweep(plan, &options(out, jobs, shard, max_runs), &|_, _| {})
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A sweep in chunks of at most `rows` rows.
+fn sweep_chunked(
+    plan: &Plan,
+    out: &Path,
+    jobs: usize,
+    rows: usize,
+    max_runs: Option<usize>,
+) -> SweepReport {
+    let mut o = options(out, jobs, Shard::ALL, max_runs);
+    o.chunking.rows = rows;
+    run_sweep(plan, &o, &|_, _| {}).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The index lines of folder `dir`, as chunks.
+fn index(dir: &Path) -> Vec<Chunk> {
+    let text = std::fs::read_to_string(dir.join("index.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(store::INDEX_HEADER));
+    lines
+        .map(|l| Chunk::parse(l, 1000).unwrap_or_else(|e| panic!("{l}: {e}")))
+        .collect()
+}
+
+/// The run ids in the rows of the chunk files of `dir` (read as plain CSV, not through the
+/// store), in file order.
+fn chunk_row_ids(dir: &Path) -> Vec<usize> {
+    let mut ids = Vec::new();
+    for c in index(dir) {
+        let text = std::fs::read_to_string(dir.join("chunks").join(c.file_name())).unwrap();
+        for line in text.lines().skip(1) {
+            ids.push(line.split(',').next().unwrap().parse().unwrap());
+        }
+    }
+    ids
 }
 
 fn table(dir: &Path) -> Vec<u8> {
@@ -58,39 +100,24 @@ fn tables_are_identical_for_one_and_two_threads_after_an_interruption_and_from_s
         );
     }
 
-    // Resume: 5 runs, "killed", then the rest. A temporary file of an interrupted write and
-    // a stray file must be ignored.
+    // Resume: 5 runs, then the rest. Chunk files of the first call are not rewritten.
     let part = temp_dir("resume");
     let r = sweep(&plan, &part, 2, Shard::ALL, Some(5));
-    assert_eq!((r.ran, r.already_done), (5, 0));
+    assert_eq!((r.ran, r.already_done, r.chunks_written), (5, 0, 1));
     assert!(r.table.is_none(), "no table before the slice is complete");
     assert!(!part.join("results.csv").exists());
-    let runs = part.join("runs");
-    let mut done: Vec<(PathBuf, std::time::SystemTime)> = std::fs::read_dir(&runs)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .map(|p| {
-            let t = std::fs::metadata(&p).unwrap().modified().unwrap();
-            (p, t)
-        })
-        .collect();
-    done.sort();
-    assert_eq!(done.len(), 5);
-    std::fs::write(runs.join(".000000011.csv.4242.tmp"), "11,0,mdr").unwrap();
-    std::fs::write(runs.join("000000011.csv"), "11,0,half a row").unwrap();
+    let first = part.join("chunks").join(store::chunk_name(0, 1, 5));
+    let written = std::fs::metadata(&first).unwrap().modified().unwrap();
     let r = sweep(&plan, &part, 1, Shard::ALL, None);
     assert_eq!(
         (r.already_done, r.ran),
         (5, 7),
         "finished runs are not redone"
     );
-    for (p, t) in &done {
-        assert_eq!(
-            std::fs::metadata(p).unwrap().modified().unwrap(),
-            *t,
-            "{p:?} rewritten"
-        );
-    }
+    assert_eq!(
+        std::fs::metadata(&first).unwrap().modified().unwrap(),
+        written
+    );
     assert_eq!(reference, table(&part), "resumed table differs");
     let r = sweep(&plan, &part, 2, Shard::ALL, None);
     assert_eq!(
@@ -131,6 +158,11 @@ fn tables_are_identical_for_one_and_two_threads_after_an_interruption_and_from_s
         .to_string();
     assert!(e.contains("4 of 12 runs"), "{e}");
 
+    // Shards of one chunk each: a 12-run sweep in three shards is 3 chunk files in all.
+    for d in &shards {
+        assert_eq!(index(d).len(), 1, "{d:?}");
+    }
+
     for d in [one, two, part, merged, again].iter().chain(&shards) {
         let _ = std::fs::remove_dir_all(d);
     }
@@ -150,13 +182,7 @@ fn a_folder_of_another_plan_is_refused() {
             .as_path(),
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let options = SweepOptions {
-        out: dir.clone(),
-        jobs: 1,
-        shard: Shard::ALL,
-        max_runs: None,
-    };
-    let e = run_sweep(&other, &options, &|_, _| {})
+    let e = run_sweep(&other, &options(&dir, 1, Shard::ALL, None), &|_, _| {})
         .unwrap_err()
         .to_string();
     assert!(e.contains("another plan"), "{e}");
@@ -224,53 +250,233 @@ fn shards_parse_one_based() {
 #[test]
 fn too_many_jobs_are_refused_before_any_work() {
     let dir = temp_dir("jobs");
-    let options = SweepOptions {
-        out: dir.clone(),
-        jobs: 100_000,
-        shard: Shard::ALL,
-        max_runs: None,
-    };
-    let e = run_sweep(&plan(), &options, &|_, _| {})
-        .expect_err("refused")
-        .to_string();
+    let e = run_sweep(
+        &plan(),
+        &options(&dir, 100_000, Shard::ALL, None),
+        &|_, _| {},
+    )
+    .expect_err("refused")
+    .to_string();
     assert!(e.contains("--jobs") && e.contains("1024"), "{e}");
     assert!(!dir.exists(), "nothing written");
 }
 
-/// Issue 17: a row file with an extra field made a ragged `results.csv`; merge and resume now
-/// refuse it, naming the file and line.
+/// Issue 17: a row with an extra field made a ragged `results.csv`; merge and resume refuse
+/// it, naming the file and line.
 #[test]
 fn a_row_with_an_extra_field_is_refused_by_merge_and_resume() {
     let plan = plan();
     let dir = temp_dir("ragged");
-    // A finished folder of the real plan, built by hand: every run's row as the header's
-    // number of fields, one with an extra field.
+    // A finished folder of the real plan, built by hand: one chunk of every run's row with
+    // the header's number of fields, one with an extra field; the index line matches the
+    // file, as if a faulty version had written it.
     let manifest = multiaxle_sweep::manifest(&plan);
     let fields = manifest.header.split(',').count();
-    std::fs::create_dir_all(dir.join("runs")).unwrap();
+    std::fs::create_dir_all(dir.join("chunks")).unwrap();
     std::fs::write(dir.join("plan.toml"), &plan.text).unwrap();
     std::fs::write(dir.join("sweep.toml"), toml::to_string(&manifest).unwrap()).unwrap();
+    let mut text = format!("{}\n", manifest.header);
     for id in 0..manifest.runs {
         let extra = if id == 3 { ",surplus" } else { "" };
-        let row = format!("{id}{}{extra}\n", ",0".repeat(fields - 1));
-        std::fs::write(multiaxle_sweep::store::run_file(&dir, id), row).unwrap();
+        text.push_str(&format!("{id}{}{extra}\n", ",0".repeat(fields - 1)));
     }
+    let chunk = Chunk {
+        first: 0,
+        stride: 1,
+        rows: manifest.runs,
+        not_completed: 0,
+        bytes: text.len() as u64,
+        hash: store::fnv_of(text.as_bytes()),
+    };
+    std::fs::write(dir.join("chunks").join(chunk.file_name()), &text).unwrap();
+    std::fs::write(
+        dir.join("index.csv"),
+        format!("{}\n{}", store::INDEX_HEADER, chunk.index_line()),
+    )
+    .unwrap();
     let e = merge(std::slice::from_ref(&dir), &dir.join("merged"))
         .unwrap_err()
         .to_string();
+    // Line 5: the header, then runs 0, 1, 2, 3.
     assert!(
-        e.contains("000000003.csv:1:") && e.contains("fields"),
+        e.contains("000000000-1-12.csv:5:") && e.contains("fields"),
         "{e}"
     );
-    let options = SweepOptions {
-        out: dir.clone(),
-        jobs: 1,
-        shard: Shard::ALL,
-        max_runs: Some(0),
-    };
-    let e = run_sweep(&plan, &options, &|_, _| {})
+    let e = run_sweep(&plan, &options(&dir, 1, Shard::ALL, Some(0)), &|_, _| {})
         .expect_err("resume refuses")
         .to_string();
-    assert!(e.contains("000000003.csv:1:"), "{e}");
+    assert!(e.contains("000000000-1-12.csv:5:"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue 15: a kill between a chunk's rename and its index line, or during the index line,
+/// loses only that chunk's runs; everything else is kept and nothing is done twice.
+#[test]
+fn a_resume_redoes_only_the_chunk_that_was_not_recorded() {
+    let plan = plan();
+    let whole = temp_dir("chunk-ref");
+    sweep(&plan, &whole, 2, Shard::ALL, None);
+    let reference = table(&whole);
+
+    // 12 runs in chunks of 4, stopped after 8: chunks of runs 0–3 and 4–7.
+    let dir = temp_dir("chunk-resume");
+    let r = sweep_chunked(&plan, &dir, 2, 4, Some(8));
+    assert_eq!((r.ran, r.chunks_written), (8, 2));
+    let chunks = index(&dir);
+    assert_eq!(
+        chunks
+            .iter()
+            .map(|c| (c.first, c.stride, c.rows))
+            .collect::<Vec<_>>(),
+        vec![(0, 1, 4), (4, 1, 4)]
+    );
+    assert_eq!(chunk_row_ids(&dir), (0..8).collect::<Vec<_>>());
+
+    // As if killed after renaming chunk 4–7 into place but before its index line was whole:
+    // the line is torn. A temporary file of an interrupted write and an unrecorded chunk file
+    // of runs 8–11 (renamed, then killed before the append) lie in chunks/ too, and one of
+    // runs 8–10 (as if an earlier call had chunked them otherwise).
+    let text = std::fs::read_to_string(dir.join("index.csv")).unwrap();
+    let torn = &text[..text.len() - 10];
+    std::fs::write(dir.join("index.csv"), torn).unwrap();
+    let chunks_dir = dir.join("chunks");
+    std::fs::write(chunks_dir.join(".000000008-1-4.csv.999.tmp"), "8,0,half").unwrap();
+    std::fs::write(chunks_dir.join(store::chunk_name(8, 1, 4)), "stale").unwrap();
+    std::fs::write(chunks_dir.join(store::chunk_name(8, 1, 3)), "stale").unwrap();
+    std::fs::write(chunks_dir.join("notes.txt"), "a user's file").unwrap();
+    let kept = chunks_dir.join(store::chunk_name(0, 1, 4));
+    let kept_time = std::fs::metadata(&kept).unwrap().modified().unwrap();
+
+    let status = multiaxle_sweep::status(&plan, &dir, Shard::ALL)
+        .unwrap()
+        .unwrap();
+    assert_eq!((status.done, status.chunks, status.torn), (4, 1, true));
+
+    let r = sweep_chunked(&plan, &dir, 2, 4, None);
+    assert_eq!((r.already_done, r.ran, r.chunks_dropped), (4, 8, 1));
+    assert_eq!(
+        std::fs::metadata(&kept).unwrap().modified().unwrap(),
+        kept_time
+    );
+    assert_eq!(reference, table(&dir));
+    // Each run once in the chunks; no temporary or unrecorded chunk file left, a user's
+    // file left alone.
+    assert_eq!(chunk_row_ids(&dir), (0..12).collect::<Vec<_>>());
+    let mut names: Vec<String> = std::fs::read_dir(&chunks_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "000000000-1-4.csv",
+            "000000004-1-4.csv",
+            "000000008-1-4.csv",
+            "notes.txt"
+        ]
+    );
+
+    // A chunk file deleted by hand: its runs are done again; one changed in place is an
+    // error of merge naming it.
+    std::fs::remove_file(chunks_dir.join(store::chunk_name(4, 1, 4))).unwrap();
+    let e = merge(std::slice::from_ref(&dir), &temp_dir("chunk-merge"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("000000004-1-4.csv") && e.contains("missing"),
+        "{e}"
+    );
+    let r = sweep_chunked(&plan, &dir, 1, 4, None);
+    assert_eq!((r.already_done, r.ran, r.chunks_dropped), (8, 4, 1));
+    assert_eq!(reference, table(&dir));
+    let path = chunks_dir.join(store::chunk_name(0, 1, 4));
+    let bytes = std::fs::read(&path).unwrap();
+    let changed = String::from_utf8(bytes)
+        .unwrap()
+        .replacen("completed", "completeD", 1);
+    std::fs::write(&path, changed).unwrap();
+    let e = merge(std::slice::from_ref(&dir), &temp_dir("chunk-merge"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("000000000-1-4.csv") && e.contains("changed"),
+        "{e}"
+    );
+
+    for d in [whole, dir] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// Chunks close when their time is up, not only when full: with a limit shorter than a run,
+/// each row of a one-thread sweep is a chunk of its own. The table does not change.
+#[test]
+fn a_chunk_closes_when_its_time_is_up() {
+    let plan = plan();
+    let dir = temp_dir("chunk-time");
+    let mut o = options(&dir, 1, Shard::ALL, None);
+    o.chunking = Chunking {
+        rows: 1000,
+        seconds: 1e-9,
+    };
+    let r = run_sweep(&plan, &o, &|_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(r.chunks_written, 12);
+    let whole = temp_dir("chunk-time-ref");
+    let r = sweep(&plan, &whole, 1, Shard::ALL, None);
+    assert_eq!(r.chunks_written, 1);
+    assert_eq!(table(&whole), table(&dir));
+    for bad in [
+        Chunking {
+            rows: 0,
+            seconds: 1.0,
+        },
+        Chunking {
+            rows: 10,
+            seconds: 0.0,
+        },
+        Chunking {
+            rows: 10,
+            seconds: f64::NAN,
+        },
+    ] {
+        let mut o = options(&temp_dir("chunk-bad"), 1, Shard::ALL, None);
+        o.chunking = bad;
+        let e = run_sweep(&plan, &o, &|_, _| {}).unwrap_err().to_string();
+        assert!(e.contains("--chunk-"), "{e}");
+    }
+    for d in [whole, dir] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// A folder written by the older layout (a file per run, no `store` in sweep.toml), or with
+/// an edited index line, is refused with the file named, not half-read.
+#[test]
+fn an_old_layout_folder_and_an_edited_index_are_refused() {
+    let plan = plan();
+    let dir = temp_dir("old-layout");
+    let m = multiaxle_sweep::manifest(&plan);
+    std::fs::create_dir_all(dir.join("runs")).unwrap();
+    let old = toml::to_string(&m).unwrap().replace("store = 2\n", "");
+    assert!(!old.contains("store"));
+    std::fs::write(dir.join("sweep.toml"), old).unwrap();
+    let e = run_sweep(&plan, &options(&dir, 1, Shard::ALL, None), &|_, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("sweep.toml") && e.contains("runs/"), "{e}");
+    let e = merge(std::slice::from_ref(&dir), &temp_dir("old-merge"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("another version"), "{e}");
+
+    let dir = temp_dir("edited-index");
+    sweep_chunked(&plan, &dir, 1, 5, None);
+    let text = std::fs::read_to_string(dir.join("index.csv")).unwrap();
+    std::fs::write(dir.join("index.csv"), text.replacen(",5,0,", ",5,7,", 1)).unwrap();
+    let e = run_sweep(&plan, &options(&dir, 1, Shard::ALL, None), &|_, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("index.csv:2:"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
