@@ -39,12 +39,17 @@ install_packages() {
     printf '#!/bin/sh\nexit 101\n' >"$policy"
     chmod 755 "$policy"
     made_policy=1
+    trap 'rm -f /usr/sbin/policy-rc.d' EXIT
+    trap 'exit 130' INT TERM
   fi
   local ok=1
   export DEBIAN_FRONTEND=noninteractive
   timeout 600 apt-get update -q >/dev/null || ok=0
   ((ok)) && { timeout 600 apt-get install -y -q --no-install-recommends slurm-wlm munge >/dev/null || ok=0; }
-  ((made_policy)) && rm -f "$policy"
+  if ((made_policy)); then
+    rm -f "$policy"
+    trap - EXIT
+  fi
   ((ok)) || fail "apt-get could not install slurm-wlm and munge"
 }
 install_packages

@@ -1,5 +1,7 @@
 //! Sweep throughput at 1 and 2 worker threads, to record how a sweep scales with cores
-//! (target: ≥ 1.8× from 1 to 2). Each iteration runs the same 8 short runs.
+//! (target: ≥ 1.8× from 1 to 2). Each iteration runs the same 8 short runs: `sweep_throughput`
+//! computes the rows only, `sweep_into_folder` is the whole `run_sweep` (ordered workers, the
+//! chunk, the index and `results.csv`, into a fresh folder).
 //!
 //! ```sh
 //! cargo bench -p multiaxle-sweep
@@ -9,7 +11,7 @@ use std::path::Path;
 
 use divan::counter::ItemsCount;
 use divan::Bencher;
-use multiaxle_sweep::Plan;
+use multiaxle_sweep::{run_sweep, Chunking, Plan, Shard, SweepOptions};
 
 fn main() {
     divan::main();
@@ -54,4 +56,30 @@ fn sweep_throughput(bencher: Bencher, threads: usize) {
     bencher
         .counter(ItemsCount::new(ids.len()))
         .bench(|| pool.install(|| multiaxle_sweep::rows(&plan, &ids)));
+}
+
+#[divan::bench(args = [1, 2], sample_count = 5, sample_size = 1)]
+fn sweep_into_folder(bencher: Bencher, threads: usize) {
+    let plan = plan();
+    let base = std::env::temp_dir().join(format!("multiaxle-bench-sweep-{}", std::process::id()));
+    let mut i = 0;
+    bencher
+        .counter(ItemsCount::new(plan.run_count()))
+        .with_inputs(|| {
+            i += 1;
+            let out = base.join(format!("{threads}-{i}"));
+            let _ = std::fs::remove_dir_all(&out);
+            SweepOptions {
+                out,
+                jobs: threads,
+                shard: Shard::ALL,
+                max_runs: None,
+                chunking: Chunking::default(),
+            }
+        })
+        .bench_local_values(|options| match run_sweep(&plan, &options, &|_, _| {}) {
+            Ok(r) => r,
+            Err(e) => panic!("{e}"),
+        });
+    let _ = std::fs::remove_dir_all(&base);
 }

@@ -456,6 +456,7 @@ impl Folder {
             write_atomic(&dir.join(INDEX), text.as_bytes())?;
         }
         remove_strays(dir, &chunks)?;
+        remove_temporaries(dir)?;
         Ok(Self {
             dir: dir.to_path_buf(),
             header: manifest.header.clone(),
@@ -566,6 +567,27 @@ fn remove_strays(dir: &Path, keep: &[Chunk]) -> Result<(), SweepError> {
             n.split('-').count() == 3 && n.bytes().all(|b| b.is_ascii_digit() || b == b'-')
         });
         if (temporary || chunk_like) && !keep.contains(&name) {
+            let path = entry.path();
+            std::fs::remove_file(&path).map_err(|e| io_err(&path, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// Removes temporary files that a kill left in `dir` itself (of `results.csv`, the index,
+/// the manifest or the plan copy); the folder holds only a few files, so listing it is cheap.
+fn remove_temporaries(dir: &Path) -> Result<(), SweepError> {
+    let entries = std::fs::read_dir(dir).map_err(|e| io_err(dir, e))?;
+    for entry in entries {
+        let entry = entry.map_err(|e| io_err(dir, e))?;
+        let name = entry.file_name();
+        let Some(name) = name.to_str() else {
+            continue;
+        };
+        let ours = [RESULTS, INDEX, MANIFEST, "plan.toml"]
+            .iter()
+            .any(|f| name.starts_with(&format!(".{f}.")));
+        if ours && name.ends_with(".tmp") {
             let path = entry.path();
             std::fs::remove_file(&path).map_err(|e| io_err(&path, e))?;
         }

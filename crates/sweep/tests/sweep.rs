@@ -344,6 +344,7 @@ fn a_resume_redoes_only_the_chunk_that_was_not_recorded() {
     std::fs::write(chunks_dir.join(store::chunk_name(8, 1, 4)), "stale").unwrap();
     std::fs::write(chunks_dir.join(store::chunk_name(8, 1, 3)), "stale").unwrap();
     std::fs::write(chunks_dir.join("notes.txt"), "a user's file").unwrap();
+    std::fs::write(dir.join(".results.csv.999.tmp"), "run_id,half a table").unwrap();
     let kept = chunks_dir.join(store::chunk_name(0, 1, 4));
     let kept_time = std::fs::metadata(&kept).unwrap().modified().unwrap();
 
@@ -376,6 +377,7 @@ fn a_resume_redoes_only_the_chunk_that_was_not_recorded() {
             "notes.txt"
         ]
     );
+    assert!(!dir.join(".results.csv.999.tmp").exists());
 
     // A chunk file deleted by hand: its runs are done again; one changed in place is an
     // error of merge naming it.
@@ -478,5 +480,55 @@ fn an_old_layout_folder_and_an_edited_index_are_refused() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("index.csv:2:"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The count of runs not completed is the same from the index (before the slice is complete)
+/// and from the table, and matches the statuses in the rows, read with a CSV reader.
+#[test]
+fn runs_not_completed_are_counted_from_the_index_and_the_table() {
+    // 40–120 km/h step steers on μ 0.2 and 0.8: the fast ones spin.
+    let text = r#"
+name = "spins"
+vehicle = "paper-8x8"
+scenario = "scenarios/step-steer-40kmh-mu08.toml"
+[fixed]
+"scenario.duration_s" = 4.0
+[[grid]]
+param = "speed_kmh"
+values = [40.0, 90.0, 120.0]
+[[grid]]
+param = "mu"
+values = [0.2, 0.8]
+"#;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let plan = Plan::from_source("spins.toml", text, &root).unwrap_or_else(|e| panic!("{e}"));
+    let dir = temp_dir("not-completed");
+    let statuses = |csv_text: &str| -> Vec<String> {
+        let mut r = csv::Reader::from_reader(csv_text.as_bytes());
+        let col = r
+            .headers()
+            .unwrap()
+            .iter()
+            .position(|h| h == "status")
+            .unwrap();
+        r.records()
+            .map(|rec| rec.unwrap()[col].to_string())
+            .collect()
+    };
+    let r = sweep_chunked(&plan, &dir, 2, 2, Some(4));
+    let mut first_four = Vec::new();
+    for c in index(&dir) {
+        let t = std::fs::read_to_string(dir.join("chunks").join(c.file_name())).unwrap();
+        first_four.extend(statuses(&t));
+    }
+    assert_eq!(first_four.len(), 4);
+    let failed = first_four.iter().filter(|s| *s != "completed").count();
+    assert_eq!(r.not_completed, failed);
+    let r = sweep_chunked(&plan, &dir, 2, 2, None);
+    let all = statuses(&String::from_utf8(table(&dir)).unwrap());
+    let failed = all.iter().filter(|s| *s != "completed").count();
+    assert!(failed > 0 && failed < all.len(), "{all:?}");
+    assert_eq!(r.not_completed, failed);
     let _ = std::fs::remove_dir_all(&dir);
 }
