@@ -247,15 +247,17 @@ fn run_one(plan: &Plan, assignment: &[(Param, toml::Value)]) -> RunEnd {
     match r {
         Ok(Ok(res)) => RunEnd::Ran(Box::new(res.summary)),
         Ok(Err(e)) => RunEnd::Error(e.to_string()),
-        Err(payload) => {
-            let msg = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            RunEnd::Panic(msg)
-        }
+        Err(payload) => RunEnd::Panic(panic_message(&*payload)),
     }
+}
+
+/// The message of a caught panic.
+pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
 }
 
 fn failure_name(kind: FailureKind) -> &'static str {

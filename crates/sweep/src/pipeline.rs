@@ -8,6 +8,7 @@
 //! much slower than the others.
 
 use std::collections::BTreeMap;
+use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError};
 use std::sync::{Condvar, Mutex};
@@ -116,7 +117,7 @@ pub fn run_in_chunks(
         moved: Condvar::new(),
         window: (64 * threads).max(4096),
     };
-    let (tx, rx) = sync_channel::<(usize, String)>(4 * threads);
+    let (tx, rx) = sync_channel::<Done>(4 * threads);
     std::thread::scope(|s| {
         for _ in 0..threads {
             let tx = tx.clone();
@@ -126,7 +127,10 @@ pub fn run_in_chunks(
                 if p >= todo.len() || !shared.admit(p) {
                     break;
                 }
-                let row = exec::execute(plan, todo[p]);
+                // A panic of the simulation is a row already (see `exec`); one anywhere else
+                // is reported, not left to block the writer waiting for this row.
+                let row = catch_unwind(AssertUnwindSafe(|| exec::execute(plan, todo[p])))
+                    .map_err(|e| exec::panic_message(&*e));
                 if tx.send((p, row)).is_err() {
                     break;
                 }
@@ -141,10 +145,13 @@ pub fn run_in_chunks(
     })
 }
 
+/// A finished run: its position in `todo` and its row, or the message of a panic.
+type Done = (usize, Result<String, String>);
+
 /// The writer: puts rows back in `todo` order and commits them in chunks. Takes the receiver
 /// so that returning drops it and unblocks any worker waiting to send.
 fn write_in_order(
-    rx: Receiver<(usize, String)>,
+    rx: Receiver<Done>,
     todo: &[usize],
     stride: usize,
     chunking: Chunking,
@@ -172,9 +179,15 @@ fn write_in_order(
             None => rx.recv().map_err(|_| RecvTimeoutError::Disconnected),
         };
         match got {
-            Ok((p, row)) => {
+            Ok((p, Ok(row))) => {
                 pending.insert(p, row);
                 on_row();
+            }
+            Ok((p, Err(message))) => {
+                return Err(SweepError::Io(format!(
+                    "run {}: internal error (a bug; please report it): {message}",
+                    todo[p]
+                )))
             }
             Err(RecvTimeoutError::Timeout) => {}
             Err(RecvTimeoutError::Disconnected) => {
@@ -206,4 +219,54 @@ fn write_in_order(
         shared.advance(cursor);
     }
     flush(&mut chunk, first)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chunks_hold_evenly_spaced_runs_in_order_and_at_most_the_row_limit() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny.toml");
+        let plan = Plan::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        // Runs 3 and 4 done earlier: the chunk must not run across the gap.
+        let todo = [0, 1, 2, 5, 6, 7, 8];
+        let mut chunks: Vec<(usize, Vec<usize>)> = Vec::new();
+        let chunking = Chunking {
+            rows: 3,
+            seconds: 1e6,
+        };
+        run_in_chunks(&plan, &todo, 2, 1, chunking, &|| {}, &mut |first, rows| {
+            let ids = rows
+                .iter()
+                .map(|r| r.split(',').next().unwrap().parse().unwrap())
+                .collect();
+            chunks.push((first, ids));
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(
+            chunks,
+            vec![(0, vec![0, 1, 2]), (5, vec![5, 6, 7]), (8, vec![8])]
+        );
+    }
+
+    #[test]
+    fn an_error_of_commit_stops_the_sweep() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny.toml");
+        let plan = Plan::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        let todo: Vec<usize> = (0..12).collect();
+        let mut calls = 0;
+        let chunking = Chunking {
+            rows: 2,
+            seconds: 1e6,
+        };
+        let e = run_in_chunks(&plan, &todo, 2, 1, chunking, &|| {}, &mut |_, _| {
+            calls += 1;
+            Err(SweepError::Io("disk full".into()))
+        })
+        .unwrap_err();
+        assert_eq!(calls, 1);
+        assert!(e.to_string().contains("disk full"));
+    }
 }
