@@ -96,6 +96,7 @@ pub const CHANNELS: &[(&str, Read)] = &[
     ("steer_rad", Read::Wheel(|w| w.steer_rad)),
     ("roll_rad", Read::Body(|s| s.body.roll_rad)),
     ("pitch_rad", Read::Body(|s| s.body.pitch_rad)),
+    ("camber_rad", Read::Wheel(|w| w.gamma_rad)),
 ];
 
 /// Wheel suffix: `1l`, `1r`, `2l`, … for wheel index `i` (axle from the front, then side).
