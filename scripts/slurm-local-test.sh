@@ -42,10 +42,14 @@ install_packages() {
     trap 'rm -f /usr/sbin/policy-rc.d' EXIT
     trap 'exit 130' INT TERM
   fi
-  local ok=1
+  local ok=1 install=(timeout 600 apt-get install -y -q --no-install-recommends slurm-wlm munge)
   export DEBIAN_FRONTEND=noninteractive
-  timeout 600 apt-get update -q >/dev/null || ok=0
-  ((ok)) && { timeout 600 apt-get install -y -q --no-install-recommends slurm-wlm munge >/dev/null || ok=0; }
+  # The package lists are fetched only if the install fails without them (a fresh machine):
+  # .ci/run may just have fetched them for Chromium.
+  if ! "${install[@]}" >/dev/null 2>&1; then
+    timeout 600 apt-get update -q >/dev/null || ok=0
+    ((ok)) && { "${install[@]}" >/dev/null || ok=0; }
+  fi
   if ((made_policy)); then
     rm -f "$policy"
     trap - EXIT
@@ -58,8 +62,9 @@ install_packages
 if [[ -n ${MULTIAXLE_BIN:-} ]]; then
   bin=$(realpath "$MULTIAXLE_BIN")
 else
-  # The test profile: what `cargo test` has just built, so this costs no build in CI.
-  cargo build --quiet --profile test -p multiaxle
+  # The test profile with the whole workspace's features: exactly the binary that
+  # `cargo test --workspace` has just built, so this costs no build in CI.
+  cargo build --quiet --profile test --workspace --bins
   target=${CARGO_TARGET_DIR:-target}
   [[ $target == /* ]] || target=$repo/$target
   bin=$target/debug/multiaxle
@@ -222,7 +227,7 @@ SlurmdPort=$((port + 1))
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
-AuthInfo=socket=$sock
+AuthInfo=socket=$sock,cred_expire=5
 CredType=cred/munge
 StateSaveLocation=$work/state
 SlurmdSpoolDir=$work/spool
@@ -240,6 +245,7 @@ AccountingStorageType=accounting_storage/none
 ReturnToService=2
 KillWait=2
 MailProg=/bin/true
+SchedulerParameters=sched_interval=1,bf_interval=1
 NodeName=ci1 NodeAddr=127.0.0.1 CPUs=$(nproc)
 PartitionName=ci Nodes=ci1 Default=YES MaxTime=INFINITE State=UP
 EOF
@@ -314,16 +320,10 @@ until [[ $(state_of 1) == RUNNING && $(chunks_of 1) -ge 1 ]]; do
   sleep 0.05
 done
 timeout 20 scontrol requeue "${job}_1" || fail "scontrol requeue ${job}_1 failed"
+# A requeued job starts again once its credentials have expired (cred_expire above: 5 s
+# instead of the default 120 s); starting it earlier on the same node makes slurmd refuse it
+# ("Job credential revoked").
 say "requeued task 1 mid-run (after $(chunks_of 1) chunks)"
-# Once killed, a requeued job waits to be eligible again (2 minutes by default): once it is
-# pending, let it start now.
-end=$((SECONDS + 60))
-until [[ $(state_of 1) == PENDING ]]; do
-  ((SECONDS < end)) || fail "requeued task 1 did not return to the queue within 60 s (state $(state_of 1))"
-  sleep 0.05
-done
-timeout 20 scontrol update JobId="${job}_1" StartTime=now ||
-  fail "could not move the requeued task's start time forward"
 
 end=$((SECONDS + 300))
 while [[ -n $(timeout 10 squeue -h -j "$job" -o %i 2>/dev/null) ]]; do

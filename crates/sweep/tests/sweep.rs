@@ -532,3 +532,54 @@ values = [0.2, 0.8]
     assert_eq!(r.not_completed, failed);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A run found in two folders must have the same row in both: the same folder twice merges to
+/// the table, a folder whose row differs (rewritten consistently with its index, as another
+/// program version would write it) is refused naming the run and both chunk files.
+#[test]
+fn a_run_with_two_different_rows_is_refused_by_merge() {
+    let plan = plan();
+    let a = temp_dir("dup-a");
+    sweep_chunked(&plan, &a, 2, 5, None);
+    let reference = table(&a);
+    let merged = temp_dir("dup-merged");
+    merge(&[a.clone(), a.clone()], &merged).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(reference, table(&merged));
+
+    let b = temp_dir("dup-b");
+    std::fs::create_dir_all(b.join("chunks")).unwrap();
+    for f in ["sweep.toml", "plan.toml"] {
+        std::fs::copy(a.join(f), b.join(f)).unwrap();
+    }
+    let mut lines = vec![store::INDEX_HEADER.to_string()];
+    for c in index(&a) {
+        let mut text = std::fs::read_to_string(a.join("chunks").join(c.file_name())).unwrap();
+        if c.first == 5 {
+            // Run 7's friction value, in the row only.
+            let row7 = text
+                .lines()
+                .find(|l| l.starts_with("7,"))
+                .unwrap()
+                .to_string();
+            text = text.replace(&row7, &row7.replacen(",0.", ",9.", 1));
+        }
+        let c = Chunk {
+            bytes: text.len() as u64,
+            hash: store::fnv_of(text.as_bytes()),
+            ..c
+        };
+        std::fs::write(b.join("chunks").join(c.file_name()), &text).unwrap();
+        lines.push(c.index_line().trim_end().to_string());
+    }
+    std::fs::write(b.join("index.csv"), lines.join("\n") + "\n").unwrap();
+    let e = merge(&[a.clone(), b.clone()], &temp_dir("dup-bad"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("run 7 has two different rows") && e.contains("000000005-1-5.csv"),
+        "{e}"
+    );
+    for d in [a, b, merged] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
