@@ -1,10 +1,13 @@
 """What a Python loop of ``Simulation.step_with`` costs over the Rust run, on the paper's
 14 s E-drive double lane change (1400 controller periods).
 
-Variants, timed in alternation (one of each per round, so that a busy machine slows them
-alike), best of the rounds:
+Every variant builds the simulation, runs it to the end and builds the result (arrays,
+summary). Variants are timed in alternation (one of each per round, so that a busy machine
+slows them alike); the table gives the best round of each:
 
-- ``rust``: ``multiaxle.simulate`` (the loop in Rust; includes building the result's arrays);
+- ``rust``: ``Simulation.advance_to`` the end (the loop in Rust, as ``multiaxle simulate``
+  runs it);
+- ``simulate``: ``multiaxle.simulate`` (the same, one call);
 - ``step``: a Python ``while`` loop of ``sim.step()``;
 - ``step_with``: a loop of ``sim.step_with(torques=t)`` with a fixed array (no callback);
 - ``pi``: the PI yaw controller of examples/python/pi_yaw_sweep.py in the loop; the time
@@ -34,6 +37,14 @@ SCENARIO = "dlc-80kmh-mu04"
 
 def rust() -> Tuple[float, float]:
     t0 = time.perf_counter()
+    sim = multiaxle.Simulation(SCENARIO)
+    sim.advance_to(1e9)
+    sim.finish()
+    return time.perf_counter() - t0, 0.0
+
+
+def simulate() -> Tuple[float, float]:
+    t0 = time.perf_counter()
     multiaxle.simulate(SCENARIO)
     return time.perf_counter() - t0, 0.0
 
@@ -59,7 +70,9 @@ def step_with() -> Tuple[float, float]:
 
 def pi() -> Tuple[float, float]:
     t0 = time.perf_counter()
-    sim = multiaxle.Simulation(SCENARIO, controller="mdrive")
+    # The E-drive still runs beside the PI law (step_with keeps the built-in controller's
+    # channels recorded), so the Rust work per period is the same as in the other variants.
+    sim = multiaxle.Simulation(SCENARIO)
     controller = PiYawController(2e6, 1e6, sim.period)
     callback = 0.0
     clock = time.perf_counter
@@ -90,6 +103,7 @@ def outputs() -> Tuple[float, float]:
 
 VARIANTS: Dict[str, Callable[[], Tuple[float, float]]] = {
     "rust": rust,
+    "simulate": simulate,
     "step": step,
     "step_with": step_with,
     "pi": pi,

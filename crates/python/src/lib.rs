@@ -11,6 +11,8 @@
 //! Built with maturin (`pip install ./crates/python`); maturin sets
 //! `PYO3_BUILD_EXTENSION_MODULE`, so the plain cargo build here links like any library.
 
+#![warn(missing_docs)]
+
 use multiaxle_sim::run::{run, FailureKind, RunOptions, MIN_PLANT_STEP_S};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;

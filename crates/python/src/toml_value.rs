@@ -6,10 +6,18 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
+/// Deepest nesting of dicts and lists taken: far beyond any input file's, and a dict that
+/// contains itself stops here instead of overflowing the stack.
+pub const MAX_DEPTH: usize = 32;
+
 /// A Python dict as a TOML table. Errors read like the reader's: `file: field `a.b`: ...`,
 /// with `file` the name the dict goes by (`<dict>`) and `path` the table's own field path
 /// (empty at the top).
 pub fn table(obj: &Bound<'_, PyAny>, file: &str, path: &str) -> PyResult<toml::Table> {
+    table_at(obj, file, path, 0)
+}
+
+fn table_at(obj: &Bound<'_, PyAny>, file: &str, path: &str, depth: usize) -> PyResult<toml::Table> {
     let dict = obj.cast::<PyDict>().map_err(|_| {
         error(
             file,
@@ -25,7 +33,7 @@ pub fn table(obj: &Bound<'_, PyAny>, file: &str, path: &str) -> PyResult<toml::T
             error(file, path, message)
         })?;
         let here = join(path, &key);
-        out.insert(key, value(&v, file, &here)?);
+        out.insert(key, value_at(&v, file, &here, depth + 1)?);
     }
     Ok(out)
 }
@@ -42,7 +50,12 @@ fn error(file: &str, path: &str, message: String) -> PyErr {
 /// One Python value as a TOML value. bool, int, float, str, dict, list and tuple map
 /// directly; numpy scalars and arrays (anything with `tolist`) and paths (`os.PathLike`)
 /// are converted first. `None` has no TOML form: the field must be left out.
-pub fn value(obj: &Bound<'_, PyAny>, file: &str, path: &str) -> PyResult<toml::Value> {
+fn value_at(obj: &Bound<'_, PyAny>, file: &str, path: &str, depth: usize) -> PyResult<toml::Value> {
+    if depth > MAX_DEPTH {
+        let message =
+            format!("nested more than {MAX_DEPTH} levels deep (a dict that contains itself?)");
+        return Err(error(file, path, message));
+    }
     // bool before int: Python's bool is an int subclass.
     if let Ok(b) = obj.cast::<PyBool>() {
         return Ok(toml::Value::Boolean(b.is_true()));
@@ -60,13 +73,13 @@ pub fn value(obj: &Bound<'_, PyAny>, file: &str, path: &str) -> PyResult<toml::V
         return Ok(toml::Value::String(s.to_cow()?.into_owned()));
     }
     if obj.is_instance_of::<PyDict>() {
-        return table(obj, file, path).map(toml::Value::Table);
+        return table_at(obj, file, path, depth).map(toml::Value::Table);
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
         let items = obj
             .try_iter()?
             .enumerate()
-            .map(|(i, item)| value(&item?, file, &format!("{path}[{i}]")))
+            .map(|(i, item)| value_at(&item?, file, &format!("{path}[{i}]"), depth + 1))
             .collect::<PyResult<Vec<_>>>()?;
         return Ok(toml::Value::Array(items));
     }
@@ -76,10 +89,10 @@ pub fn value(obj: &Bound<'_, PyAny>, file: &str, path: &str) -> PyResult<toml::V
     }
     // numpy scalars (np.float64 is a float, but np.int64 and np.bool_ are not) and arrays.
     if obj.hasattr("tolist")? {
-        return value(&obj.call_method0("tolist")?, file, path);
+        return value_at(&obj.call_method0("tolist")?, file, path, depth + 1);
     }
     if let Ok(p) = obj.call_method0("__fspath__") {
-        return value(&p, file, path);
+        return value_at(&p, file, path, depth + 1);
     }
     let message = format!(
         "a {} has no TOML form (use bool, int, float, str, list or dict)",

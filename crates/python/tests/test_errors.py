@@ -80,6 +80,10 @@ def test_a_dict_scenario_and_its_mistakes(repo):
         multiaxle.simulate({**sc, "maneuver": {**sc["maneuver"], "angle_deg": None}})
     with pytest.raises(ValueError, match=r"<dict>: field `maneuver`: every key must be a str"):
         multiaxle.simulate({**sc, "maneuver": {1: 2}})
+    looped = dict(sc)
+    looped["road"] = looped
+    with pytest.raises(ValueError, match=r"<dict>: field `road\.road\.road.*nested more than 32 levels deep"):
+        multiaxle.simulate(looped)
     # numpy scalars are numbers.
     r2 = multiaxle.simulate({**sc, "duration_s": np.float64(1.0), "road": {"mu": np.float32(0.8)}})
     assert r2.summary["simulated_s"] == 1.0
@@ -89,6 +93,10 @@ def test_overrides_are_checked_by_the_scenario_reader():
     r = multiaxle.simulate("dlc-80kmh-mu04", duration_s=1.5, road={"mu": 0.8})
     assert r.summary["simulated_s"] == 1.5
     assert r.timeseries["t_s"][-1] == 1.5
+    # A dict merges into its table: the maneuver keeps its kind and other fields.
+    longer = multiaxle.simulate("dlc-80kmh-mu04", duration_s=3.0, maneuver={"start_x_m": 30.0})
+    default = multiaxle.simulate("dlc-80kmh-mu04", duration_s=3.0)
+    assert abs(longer.timeseries["y_m"][-1]) > 0.1 > abs(default.timeseries["y_m"][-1])
     with pytest.raises(ValueError, match=r"\(with overrides\): field `road\.muu`: unknown field `muu`; did you mean `mu`\?"):
         multiaxle.simulate("dlc-80kmh-mu04", road={"muu": 0.8})
     with pytest.raises(ValueError, match=r"field `duration_s`: .*600"):
