@@ -28,10 +28,10 @@ def same_run(a: multiaxle.RunResult, b: multiaxle.RunResult) -> None:
 def test_step_to_the_end_is_simulate(controller):
     sim = multiaxle.Simulation(DLC, controller=controller, **SHORT)
     assert sim.status == "running" and sim.time == 0.0 and sim.period == 0.01
-    periods = 0
+    periods = 1
     while sim.step() == "running":
         periods += 1
-    # 600 periods advance the clock; the last call records the final instant and ends.
+    # 600 periods of 10 ms: the one that reaches 6 s records the final instant and ends.
     assert periods == 600 and sim.status == "completed" and sim.outcome == {"status": "completed"}
     assert abs(sim.time - 6.0) < 1e-12
     same_run(sim.finish(), multiaxle.simulate(DLC, controller=controller, **SHORT))
