@@ -382,7 +382,8 @@ fn a_resume_redoes_only_the_chunk_that_was_not_recorded() {
     // A chunk file deleted by hand: its runs are done again; one changed in place is an
     // error of merge naming it.
     std::fs::remove_file(chunks_dir.join(store::chunk_name(4, 1, 4))).unwrap();
-    let e = merge(std::slice::from_ref(&dir), &temp_dir("chunk-merge"))
+    let merged = temp_dir("chunk-merge");
+    let e = merge(std::slice::from_ref(&dir), &merged)
         .unwrap_err()
         .to_string();
     assert!(
@@ -398,7 +399,7 @@ fn a_resume_redoes_only_the_chunk_that_was_not_recorded() {
         .unwrap()
         .replacen("completed", "completeD", 1);
     std::fs::write(&path, changed).unwrap();
-    let e = merge(std::slice::from_ref(&dir), &temp_dir("chunk-merge"))
+    let e = merge(std::slice::from_ref(&dir), &merged)
         .unwrap_err()
         .to_string();
     assert!(
@@ -406,7 +407,7 @@ fn a_resume_redoes_only_the_chunk_that_was_not_recorded() {
         "{e}"
     );
 
-    for d in [whole, dir] {
+    for d in [whole, dir, merged] {
         let _ = std::fs::remove_dir_all(d);
     }
 }
@@ -471,6 +472,7 @@ fn an_old_layout_folder_and_an_edited_index_are_refused() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("another version"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
 
     let dir = temp_dir("edited-index");
     sweep_chunked(&plan, &dir, 1, 5, None);
@@ -572,14 +574,15 @@ fn a_run_with_two_different_rows_is_refused_by_merge() {
         lines.push(c.index_line().trim_end().to_string());
     }
     std::fs::write(b.join("index.csv"), lines.join("\n") + "\n").unwrap();
-    let e = merge(&[a.clone(), b.clone()], &temp_dir("dup-bad"))
+    let bad = temp_dir("dup-bad");
+    let e = merge(&[a.clone(), b.clone()], &bad)
         .unwrap_err()
         .to_string();
     assert!(
         e.contains("run 7 has two different rows") && e.contains("000000005-1-5.csv"),
         "{e}"
     );
-    for d in [a, b, merged] {
+    for d in [a, b, merged, bad] {
         let _ = std::fs::remove_dir_all(d);
     }
 }
