@@ -132,8 +132,11 @@ def compare(header, native, cosim_header, cosim):
         c = cosim_header.index(name)
         lag = 1 if name in CONTROL_CHANNELS else 0
         d = 0.0
-        for k in range(len(native) - lag):
-            a, b = native[k][j], cosim[k + lag][c]
+        # The period that reaches the end runs the final sample itself: no lag in the last row.
+        last = len(native) - 1
+        pairs = [(k, k + lag) for k in range(max(last - lag, 0))] + [(last, last)]
+        for k, kc in pairs:
+            a, b = native[k][j], cosim[kc][c]
             if name == "t_s":
                 b = cosim[k][c]
             d = max(d, abs(a - b)) if not (math.isnan(a) and math.isnan(b)) else d

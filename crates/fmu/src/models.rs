@@ -446,6 +446,12 @@ impl VehicleModel {
                 "the run has ended; no further step is possible",
             ));
         }
+        if matches!(run.sim.status(), Status::Ended(Outcome::Completed)) {
+            run.terminated = true;
+            return Err(Failure::discard(
+                "the run has reached its stop time; no further step is possible",
+            ));
+        }
         let periods = (h / period).round();
         if periods < 1.0 || (periods * period - h).abs() > 1e-6 * period {
             return Err(Failure::error(format!(

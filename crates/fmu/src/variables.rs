@@ -208,6 +208,7 @@ pub fn channel_description(channel: &str) -> Option<&'static str> {
         "steer_rad" => "Road-wheel steering angle",
         "roll_rad" => "Body roll angle",
         "pitch_rad" => "Body pitch angle",
+        "camber_rad" => "Tire inclination to the road (ISO: > 0 leans the wheel top toward -y)",
         _ => return None,
     })
 }

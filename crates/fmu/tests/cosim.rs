@@ -87,9 +87,15 @@ fn the_coupled_fmus_reproduce_the_native_edrive_run_bit_for_bit() {
         let c = names.iter().position(|n| n == col).unwrap();
         // The built-in controller's channels show its last sample: at t the FMU has not yet
         // run the sample at t, the native row has (docs/fmu.md).
+        // The period that reaches the end runs the final sample itself, so the last row has
+        // no lag.
         let lag = usize::from(CONTROL.contains(&col.as_str()));
-        for k in 0..ts.rows.len() - lag {
-            let (a, b) = (ts.rows[k][j], rows[k + lag][c]);
+        let last = ts.rows.len() - 1;
+        let pairs = (0..last.saturating_sub(lag))
+            .map(|k| (k, k + lag))
+            .chain([(last, last)]);
+        for (k, fmu_row) in pairs {
+            let (a, b) = (ts.rows[k][j], rows[fmu_row][c]);
             assert_eq!(
                 a.to_bits(),
                 b.to_bits(),
@@ -249,7 +255,11 @@ fn the_vehicle_fmu_steered_by_its_input_matches_step_with() {
         let (_, y) = veh.get_real(&out_vr);
         assert_eq!(&row[1..], &y[..row.len() - 1], "at {t}");
     }
-    assert_eq!(sim.status(), &Status::Running);
+    // The 200th period reaches the scenario's end and ends the run.
+    assert_eq!(
+        sim.status(),
+        &Status::Ended(multiaxle_sim::run::Outcome::Completed)
+    );
     assert!(veh.real("yaw_rate_radps").abs() > 0.0);
 }
 
