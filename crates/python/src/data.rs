@@ -153,10 +153,12 @@ pub fn tire_curves<'py>(
     let out = PyDict::new(py);
     let sweep: Vec<&str> = points.iter().map(|p| p.sweep.name()).collect();
     out.set_item("sweep", sweep)?;
-    let columns: [Column<CurvePoint>; 6] = [
+    let columns: [Column<CurvePoint>; 8] = [
         ("fz_n", |p| p.fz_n),
         ("kappa", |p| p.kappa),
         ("alpha_rad", |p| p.alpha_rad),
+        ("gamma_rad", |p| p.gamma_rad),
+        ("mu", |p| p.mu),
         ("fx_n", |p| p.fx_n),
         ("fy_n", |p| p.fy_n),
         ("mz_nm", |p| p.mz_nm),

@@ -121,6 +121,7 @@ def test_outputs_are_the_timeseries_columns_of_the_current_instant():
         assert sim.output("yaw_rate_radps") == out["yaw_rate_radps"]
         rows.append(vector)
         sim.step()
+    rows.append(sim.output_vector)  # the final instant, which the last period reached
     r = sim.finish()
     assert names == list(r.timeseries)
     assert len(rows) == len(r.timeseries["t_s"])
@@ -130,7 +131,9 @@ def test_outputs_are_the_timeseries_columns_of_the_current_instant():
         if name in CONTROL:
             # The controller's channels are those of its last sample: the row recorded at
             # the start of period k holds sample k, which outputs shows after stepping it.
-            assert shown[1:, j].tobytes() == recorded[: len(rows) - 1].tobytes(), name
+            # The period that reaches the end also runs the final sample.
+            assert shown[1:-1, j].tobytes() == recorded[: len(rows) - 2].tobytes(), name
+            assert shown[-1, j] == recorded[-1], name
         else:
             # The plant's and the driver's: what outputs showed before stepping period k.
             assert shown[:, j].tobytes() == recorded[: len(rows)].tobytes(), name

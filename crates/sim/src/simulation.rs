@@ -441,8 +441,14 @@ impl Simulation {
             self.sample_driver();
             let sample_due = self.tick % self.rates.controller == 0;
             if self.tick == self.rates.steps {
+                // The final instant belongs to no period: it shows the driver's own command
+                // and the controller's sample there (for the record), and `torques_nm()`
+                // keeps the torques applied in the period that reached it.
+                self.steer_override = None;
                 if sample_due {
-                    self.sample_controller();
+                    let m = self.measurements();
+                    self.drive.step(&m);
+                    self.observe(&m);
                 }
                 continue;
             }

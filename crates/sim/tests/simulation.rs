@@ -177,8 +177,9 @@ fn caller_steering_mirrors_and_overrides_the_driver() {
     let t = col(&left, "t_s");
     for k in 0..t.len() {
         let want = if t[k] > 0.5 + 1e-9 { 0.02 } else { 0.0 };
-        // The command of the period that contains t: set at the period's first tick.
-        if (t[k] - 0.5).abs() > 0.011 {
+        // The command of the period that contains t: set at the period's first tick. The
+        // final instant belongs to no period and shows the driver's own command.
+        if (t[k] - 0.5).abs() > 0.011 && k + 1 < t.len() {
             assert_eq!(cmd[k], want, "command at t = {}", t[k]);
         }
     }
