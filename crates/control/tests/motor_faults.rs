@@ -305,9 +305,9 @@ fn undriven_wheels_never_get_torque() {
             assert_eq!(&t.as_slice()[..2], &[0.0, 0.0], "{kind}");
             assert!(t.as_slice()[2..].iter().any(|x| x.abs() > 10.0));
         }
-        // The yaw moment is made by the rear wheels alone: the right one drives harder for
-        // this oversteering state's negative (right-turning) correction, or less; either way
-        // they differ.
+        // The yaw moment (non-zero for this yaw-rate error) is made by the rear pair alone,
+        // so their forces differ.
+        assert!(c.last_step().m_z_nm.abs() > 1.0);
         let w = c.last_step().wheels();
         assert!(w[2].force_n != w[3].force_n);
     }
