@@ -35,6 +35,12 @@ fi
 py="$work/venv/bin/python"
 "$py" -m pip install -q --disable-pip-version-check "${pins[@]}"
 
+# The bindings compile only with the crate's `python` feature, which `cargo clippy
+# --workspace` leaves off (so that the Rust build never needs Python): lint them here.
+start=$SECONDS
+cargo clippy -q -p multiaxle-python --features python --all-targets -- -D warnings
+echo "python-test: bindings linted in $((SECONDS - start)) s"
+
 # The release profile, as `pip install ./crates/python` builds it.
 start=$SECONDS
 "$work/venv/bin/maturin" build --release -q -i "$py" -m crates/python/Cargo.toml --out "$work/wheels"

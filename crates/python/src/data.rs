@@ -12,17 +12,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::results::{set_columns, Column};
+use crate::rules::{self, DEFAULT_LOADS_N, DEFAULT_SPEEDS, DEFAULT_TIRE};
 use crate::source::{self, file_error, DICT_FILE};
 use crate::toml_value;
-
-/// Speeds `gains` uses without a `speeds` argument (the CLI's default) \[km/h\].
-const DEFAULT_SPEEDS: &str = "5:120:1";
-/// Most speeds one `gains` call takes (as the CLI's `--speeds` range).
-const MAX_SPEEDS: usize = 100_001;
-/// The tire `tire_curves` draws without a `tire` argument (the CLI's default).
-const DEFAULT_TIRE: &str = "heavy-ua";
-/// Most vertical loads one `tire_curves` call takes (as the CLI's `--fz`).
-pub const MAX_CURVE_LOADS: usize = 16;
 
 /// Speeds from `START:STOP:STEP` text or a sequence of numbers \[km/h\], each finite and > 0.
 fn speeds(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
@@ -33,22 +25,7 @@ fn speeds(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
         }
         Some(o) => numbers(o, "speeds", "km/h")?,
     };
-    if values.is_empty() || values.len() > MAX_SPEEDS {
-        return Err(PyValueError::new_err(format!(
-            "speeds: between 1 and {MAX_SPEEDS} speeds, got {}",
-            values.len()
-        )));
-    }
-    if let Some((i, v)) = values
-        .iter()
-        .enumerate()
-        .find(|(_, v)| !(v.is_finite() && **v > 0.0))
-    {
-        return Err(PyValueError::new_err(format!(
-            "speeds[{i}] = {v}: every speed must be a number > 0 km/h (the linear model divides \
-             by speed)"
-        )));
-    }
+    rules::check_speeds(&values).map_err(PyValueError::new_err)?;
     Ok(values)
 }
 
@@ -123,32 +100,10 @@ pub fn tire_curves<'py>(
         None => builtin_tire(DEFAULT_TIRE)?,
     };
     let fz = match fz.filter(|o| !o.is_none()) {
-        None => vec![20_000.0, 40_000.0, 60_000.0],
+        None => DEFAULT_LOADS_N.to_vec(),
         Some(o) => numbers(o, "fz", "N")?,
     };
-    if fz.is_empty() {
-        return Err(PyValueError::new_err("fz: give at least one load [N]"));
-    }
-    if fz.len() > MAX_CURVE_LOADS {
-        return Err(PyValueError::new_err(format!(
-            "fz: at most {MAX_CURVE_LOADS} loads, got {}",
-            fz.len()
-        )));
-    }
-    if let Some((i, f)) = fz
-        .iter()
-        .enumerate()
-        .find(|(_, f)| !(f.is_finite() && **f > 0.0))
-    {
-        return Err(PyValueError::new_err(format!(
-            "fz[{i}] = {f}: every load must be a number > 0 N"
-        )));
-    }
-    if !(mu.is_finite() && mu > 0.0 && mu <= 1.5) {
-        return Err(PyValueError::new_err(format!(
-            "mu: must be in (0, 1.5], got {mu}"
-        )));
-    }
+    rules::check_curve_inputs(&fz, mu).map_err(PyValueError::new_err)?;
     let points = multiaxle_tire::curves::sweep(&model, &fz, mu);
     let out = PyDict::new(py);
     let sweep: Vec<&str> = points.iter().map(|p| p.sweep.name()).collect();

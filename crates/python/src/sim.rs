@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 
 use multiaxle_control::WheelMeasurement;
-use multiaxle_sim::run::{ControllerKind, Outcome};
+use multiaxle_sim::run::ControllerKind;
 use multiaxle_sim::signals::wheel_label;
 use multiaxle_sim::{ExternalInputs, InputError, Simulation, Status};
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -12,8 +12,10 @@ use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
+use crate::bindings::value_error;
 use crate::results::{set_columns, Column};
-use crate::{names, results, run_options, source};
+use crate::rules::{self, status_name};
+use crate::{results, source};
 
 /// A closed-loop run (driver, controller, 38-DOF plant) that the caller steps one controller
 /// period at a time, optionally with its own steering angle and/or wheel torques.
@@ -67,8 +69,8 @@ impl PySimulation {
         plant_step_s: Option<f64>,
         overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let kind = names::controller(controller)?;
-        let options = run_options(plant_step_s)?;
+        let kind = rules::controller(controller).map_err(value_error)?;
+        let options = rules::run_options(plant_step_s).map_err(value_error)?;
         let sc = source::scenario(scenario, overrides)?;
         let v = source::vehicle(vehicle)?;
         let sim = Simulation::new(&sc, &v, kind, &options)
@@ -310,15 +312,6 @@ impl PySimulation {
     }
 }
 
-/// The name of a status, as the summary's `outcome.kind` names failures.
-fn status_name(status: &Status) -> &'static str {
-    match status {
-        Status::Running => "running",
-        Status::Ended(Outcome::Completed) => "completed",
-        Status::Ended(Outcome::Failed { kind, .. }) => crate::failure_name(*kind),
-    }
-}
-
 /// Torques from any sequence of numbers.
 fn torque_values(obj: &Bound<'_, PyAny>, wheels: usize) -> PyResult<Vec<f64>> {
     obj.extract::<Vec<f64>>().map_err(|_| {
@@ -330,27 +323,11 @@ fn torque_values(obj: &Bound<'_, PyAny>, wheels: usize) -> PyResult<Vec<f64>> {
     })
 }
 
-/// A refused input, in the Python argument names; the simulation has not advanced.
+/// A refused input (see [`rules::input_error_message`]); the simulation has not advanced.
 fn input_error(e: InputError) -> PyErr {
-    let kept = "the simulation did not advance";
+    let message = rules::input_error_message(&e);
     match e {
-        InputError::SteerNotFinite(v) => {
-            PyValueError::new_err(format!("step_with: steer = {v} rad is not finite; {kept}"))
-        }
-        InputError::TorqueCount { given, wheels } => PyValueError::new_err(format!(
-            "step_with: {given} torques given; the vehicle has {wheels} wheels (1l, 1r, 2l, …); \
-             {kept}"
-        )),
-        InputError::TorqueNotFinite { wheel, value } => PyValueError::new_err(format!(
-            "step_with: torques[{wheel}] (wheel {}) = {value} N·m is not finite; {kept}",
-            wheel_label(wheel)
-        )),
-        InputError::Ended(o) => PyRuntimeError::new_err(format!(
-            "step_with: the run has ended ({}); call finish()",
-            match o {
-                Outcome::Completed => "completed".to_string(),
-                Outcome::Failed { time_s, reason, .. } => format!("at t = {time_s:.3} s: {reason}"),
-            }
-        )),
+        InputError::Ended(_) => PyRuntimeError::new_err(message),
+        _ => PyValueError::new_err(message),
     }
 }

@@ -11,28 +11,14 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::toml_value;
-
-mod shipped {
-    include!(concat!(env!("OUT_DIR"), "/scenarios.rs"));
-}
+use crate::{rules, toml_value};
 
 /// The name a dict input goes by in error messages.
 pub const DICT_FILE: &str = "<dict>";
 
-/// Names of the built-in scenarios (the repository's `scenarios/*.toml`), sorted.
-pub fn scenario_names() -> Vec<&'static str> {
-    shipped::SHIPPED.iter().map(|(n, _)| *n).collect()
-}
-
-/// A reader's error as a `ValueError`. `positioned` is false for text this package wrote
-/// (from a dict or with overrides): a line and column in it would point at nothing the user
-/// can open.
-pub fn file_error(mut e: FileError, positioned: bool) -> PyErr {
-    if !positioned {
-        e.position = None;
-    }
-    PyValueError::new_err(e.to_string())
+/// A reader's error as a `ValueError` (see [`rules::file_error_message`]).
+pub fn file_error(e: FileError, positioned: bool) -> PyErr {
+    PyValueError::new_err(rules::file_error_message(e, positioned))
 }
 
 /// Where an input's TOML text comes from.
@@ -108,13 +94,13 @@ pub fn scenario(
             let mut table: toml::Table = toml::from_str(&text).map_err(|e| {
                 PyValueError::new_err(format!("{label}: not valid TOML: {}", e.message()))
             })?;
-            toml_value::merge(&mut table, over);
+            rules::merge(&mut table, over);
             (format!("{label} (with overrides)"), table, base)
         }
         Text::Dict(mut table) => {
             let label = match overrides {
                 Some(over) => {
-                    toml_value::merge(&mut table, over);
+                    rules::merge(&mut table, over);
                     format!("{DICT_FILE} (with overrides)")
                 }
                 None => DICT_FILE.to_string(),
@@ -138,20 +124,7 @@ fn scenario_text(obj: &Bound<'_, PyAny>) -> PyResult<Text> {
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         return Ok(Text::File(label, text, base));
     }
-    let (_, text) = shipped::SHIPPED
-        .iter()
-        .find(|(n, _)| *n == name)
-        .ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "scenario `{name}`: no such file and no built-in scenario of that name \
-                 (built-ins: {})",
-                scenario_names().join(", ")
-            ))
-        })?;
-    // A built-in that names a table file reads it from the folder it was built from when that
-    // still exists, else relative to the current folder.
-    let dir = Path::new(shipped::SHIPPED_DIR);
-    let base = if dir.is_dir() { dir } else { Path::new(".") };
+    let (text, base) = rules::shipped_scenario(&name).map_err(PyValueError::new_err)?;
     Ok(Text::File(
         format!("builtin:{name}"),
         text.to_string(),
