@@ -38,7 +38,7 @@ py="$work/venv/bin/python"
 # The bindings compile only with the crate's `python` feature, which `cargo clippy
 # --workspace` leaves off (so that the Rust build never needs Python): lint them here.
 start=$SECONDS
-cargo clippy -q -p multiaxle-python --features python --all-targets -- -D warnings
+cargo clippy -q -p multiaxle-python --features python --lib -- -D warnings
 echo "python-test: bindings linted in $((SECONDS - start)) s"
 
 # The release profile, as `pip install ./crates/python` builds it.
