@@ -9,7 +9,9 @@ driver still steers. The reference yaw rate is the built-in reference model's
 
 For each road friction μ the table compares three drives on the same lane change: no yaw
 control (the M-drive's even torque), this PI controller, and the built-in E-drive (the
-paper's controller).
+paper's controller). Like the E-drive, the PI law tracks the paper's reference model, whose
+yaw rate is well below what the lane change needs: it trades a smaller yaw-rate error and
+sideslip for a larger path error (see the README on the E5 verdict).
 
     python examples/python/pi_yaw_sweep.py [--mu 0.3,0.4,0.6,0.8] [--kp 2e6] [--ki 1e6]
 """
