@@ -119,13 +119,15 @@ pub fn simulate(
                 }
             }
             println!(
-                "E-drive vs M-drive at the same speed: max yaw-rate error {:.4} vs {:.4} rad/s, max |β| {:.4} vs {:.4} rad, max lateral error {:.3} vs {:.3} m → E-drive {}",
+                "E-drive vs M-drive at the same speed: max yaw-rate error {:.4} vs {:.4} rad/s, max |β| {:.4} vs {:.4} rad, max lateral error {} → E-drive {}",
                 e.summary.max_yaw_rate_error_radps,
                 m.summary.max_yaw_rate_error_radps,
                 e.summary.max_abs_sideslip_rad,
                 m.summary.max_abs_sideslip_rad,
-                e.summary.max_lateral_error_m.unwrap_or(f64::NAN),
-                m.summary.max_lateral_error_m.unwrap_or(f64::NAN),
+                match (e.summary.max_lateral_error_m, m.summary.max_lateral_error_m) {
+                    (Some(a), Some(b)) => format!("{a:.3} vs {b:.3} m"),
+                    _ => "n/a (no path to follow)".into(),
+                },
                 if c.edrive_better { "better on every count" } else { "NOT better on every count (see summary.json)" }
             );
             serde_json::json!({ "edrive": e.summary, "mdrive": m.summary, "comparison": c })
