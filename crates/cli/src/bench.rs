@@ -1,6 +1,8 @@
 //! `multiaxle bench`: the speed of the standard runs on this machine.
 
-use multiaxle_sweep::bench::{measure, standard_cases};
+mod cases;
+
+use cases::{measure, standard_cases};
 
 /// Arguments of `multiaxle bench`.
 #[derive(clap::Args)]

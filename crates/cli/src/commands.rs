@@ -77,7 +77,7 @@ pub fn simulate(
     // into place whole at the end (see `StagedDir`): a killed run never leaves a mix of new
     // and old files, and its leftovers are removed by the next run into the same folder.
     let staged =
-        multiaxle_report::StagedDir::new(&target, "summary.json").map_err(|e| e.to_string())?;
+        multiaxle_output::StagedDir::new(&target, "summary.json").map_err(|e| e.to_string())?;
     let dir = staged.path().to_path_buf();
     let bar = progress_bar(&format!("{} on {}", sc.name, v.name()));
     let mut tick = |f: f64| bar.set_position((f * 1000.0) as u64);
@@ -161,11 +161,11 @@ pub fn simulate(
     let copy = dir.join("scenario.toml");
     let source =
         std::fs::read(scenario).map_err(|e| format!("{}: cannot read: {e}", scenario.display()))?;
-    multiaxle_report::write_atomic(&copy, &source).map_err(|e| e.to_string())?;
+    multiaxle_output::write_atomic(&copy, &source).map_err(|e| e.to_string())?;
     written.push(copy);
     let summary = dir.join("summary.json");
     let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
-    multiaxle_report::write_atomic(&summary, text.as_bytes()).map_err(|e| e.to_string())?;
+    multiaxle_output::write_atomic(&summary, text.as_bytes()).map_err(|e| e.to_string())?;
     written.push(summary);
     let written: Vec<PathBuf> = written.iter().map(|p| staged.final_path(p)).collect();
     staged.commit().map_err(|e| e.to_string())?;
@@ -379,7 +379,7 @@ pub fn tire_curves(args: &TireCurvesArgs) -> Result<(), String> {
     }
     let points = multiaxle_tire::sweep_grid(&model, &args.fz, &grid);
     // Written whole into a staging folder and renamed into place, as `simulate` does.
-    let staged = multiaxle_report::StagedDir::new(&args.out, "tire_curves.csv")
+    let staged = multiaxle_output::StagedDir::new(&args.out, "tire_curves.csv")
         .map_err(|e| e.to_string())?;
     let written =
         multiaxle_report::tire_curves::write_curves(staged.path(), &points, &name, &friction)

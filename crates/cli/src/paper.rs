@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use multiaxle_report::paper::{build, PaperOptions};
+use multiaxle_paper::{build, PaperOptions};
 
 /// Arguments of `multiaxle paper`.
 #[derive(clap::Args)]

@@ -4,10 +4,10 @@
 //! `do_step` to the next communication point.
 
 use multiaxle_control::{Controller, Measurements, WheelTorques, MAX_WHEELS};
-use multiaxle_plant::Road;
 use multiaxle_scenario::{MAX_DURATION_S, MIN_SPEED_KMH};
 use multiaxle_sim::run::{ControllerKind, FailureKind, Outcome, RunOptions};
 use multiaxle_sim::{ExternalInputs, Simulation, Status};
+use multiaxle_world::Road;
 
 use crate::resources::Resources;
 use crate::variables::{ControllerLayout, FmuKind, VehicleLayout, CONTROLLER_SCALAR_OUTPUTS};

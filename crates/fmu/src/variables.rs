@@ -9,8 +9,8 @@
 //! drives it (`torque_command_nm_1l`, …), so a master can connect the two FMUs by name.
 
 use multiaxle_control::ControllerParams;
-use multiaxle_plant::Road;
 use multiaxle_sim::signals::{columns, wheel_label, Read, CHANNELS};
+use multiaxle_world::Road;
 
 /// Which of the two FMUs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

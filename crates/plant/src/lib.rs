@@ -1,7 +1,7 @@
 //! The nonlinear N-axle plant (SPEC §6, issue 3 items 2–5): a rigid sprung body in six DOF,
 //! per wheel a suspension-travel DOF and a spin DOF (6 + 2N + 2N DOF), plus tire relaxation,
 //! motor-lag and steering-lag states; in-wheel motors with hub reducers; a flat road with a
-//! friction map. ISO 8855 axes throughout (x forward, y left, z up).
+//! friction map (the road itself, [`multiaxle_world::Road`], is the world crate's). ISO 8855 axes throughout (x forward, y left, z up).
 //!
 //! ```no_run
 //! use multiaxle_plant::{examples, Plant, PlantInputs};
@@ -185,7 +185,6 @@ mod math;
 pub mod motor;
 mod params;
 mod plant;
-pub mod road;
 pub mod steering;
 
 pub mod examples;
@@ -198,4 +197,3 @@ pub use params::{
 pub use plant::{
     BodyOutput, Plant, PlantInputs, PlantOutputs, PlantState, WheelOutput, WheelState,
 };
-pub use road::{FrictionPatch, Road};

@@ -10,8 +10,8 @@ use multiaxle_tire::{
 use crate::math::{atan, solve_dense, solve_spd6, EulerTrig, M3, V3};
 use crate::motor::{clamp_nan, shaft_torque_limit_nm, MotorCondition, MotorFault};
 use crate::params::{BumpStop, IntegrationScheme, MotorParams, PlantError, PlantParams};
-use crate::road::Road;
 use crate::steering::wheel_angle_cos_sin;
+use multiaxle_world::Road;
 
 /// Width of the sign blend of the rolling-resistance moment around zero rolling speed
 /// \[m/s\]: the moment reverses smoothly instead of chattering at standstill.

@@ -1,7 +1,8 @@
 //! The plant with the saturating tire models of the tire crate (built-in heavy tires):
 //! standstill launch at full torque on μ = 0.4 and a 0.05 rad step steer at 60 km/h run
 //! without error, and the applied tire forces stay near the friction limit.
-use multiaxle_plant::{examples, Plant, PlantInputs, Road};
+use multiaxle_plant::{examples, Plant, PlantInputs};
+use multiaxle_world::Road;
 
 fn with_tire(name: &str) -> multiaxle_plant::PlantParams {
     let mut p = examples::paper_8x8();

@@ -159,7 +159,7 @@ fn motor_failure_and_road_changes_act_from_the_next_step() {
     assert_eq!(o.wheels[2].torque_nm, 0.0);
     assert!(o.wheels[3].torque_nm > 290.0);
 
-    plant.set_road(multiaxle_plant::Road::Uniform { mu: 0.3 });
+    plant.set_road(multiaxle_world::Road::Uniform { mu: 0.3 });
     assert!(plant.outputs().wheels.iter().all(|w| w.mu == 0.3));
     plant.step(&input).unwrap();
     assert!(plant.outputs().wheels.iter().all(|w| w.mu == 0.3));

@@ -1,7 +1,7 @@
 //! A finished run as Python values: the time series as numpy arrays by column name, the
 //! summary as the dict `summary.json` holds, the tire wear as arrays.
 
-use multiaxle_scenario::WearReport;
+use multiaxle_analysis::WearReport;
 use multiaxle_sim::run::{RunResult, TimeSeries};
 use numpy::PyArray1;
 use pyo3::exceptions::PyRuntimeError;

@@ -8,7 +8,7 @@ use multiaxle_control::Controller;
 use multiaxle_core::LinearVehicle;
 
 use crate::plot::{render_panels_svg, Chart, Series};
-use crate::{write_atomic, OutputError};
+use multiaxle_output::{write_atomic, OutputError};
 
 /// One row of the gains table (SI units; speed also in km/h).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,15 +1,13 @@
-//! Outputs of multiaxle: files written atomically, CSV tables, SVG line charts and the tables
-//! behind the paper's figures, the paper report itself ([`paper`]) and the animated replay of
-//! a run ([`replay`]).
+//! Rendering building blocks of multiaxle's outputs: SVG line and bar charts ([`plot`]), the
+//! CSV tables and plots of one run ([`run_outputs`]), the gains table against speed and the
+//! fuzzy surface ([`gains`]), tire force curves ([`tire_curves`]) and the animated replay of
+//! a run ([`replay`]). Files are written through `multiaxle-output`; the paper's report that
+//! uses these blocks is the paper crate.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-pub mod atomic;
 pub mod gains;
-pub mod paper;
 pub mod plot;
 pub mod replay;
 pub mod run_outputs;
 pub mod tire_curves;
-
-pub use atomic::{write_atomic, OutputError, StagedDir};

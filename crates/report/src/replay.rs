@@ -18,7 +18,7 @@ use multiaxle_sim::run::TimeSeries;
 use multiaxle_vehicle::Vehicle;
 
 use crate::run_outputs::lane_half_width_m;
-use crate::{write_atomic, OutputError};
+use multiaxle_output::{write_atomic, OutputError};
 
 /// Size budget of a replay page \[bytes\] (the 2 MB for the 14 s DLC of the 8-axle
 /// vehicle, less a margin for the page around the data).

@@ -3,12 +3,13 @@
 
 use std::path::{Path, PathBuf};
 
-use multiaxle_scenario::wear::{outer_wheels, Turn};
-use multiaxle_scenario::{write_wear_csv, Maneuver, Scenario, WearReport};
+use multiaxle_analysis::wear::{outer_wheels, Turn};
+use multiaxle_analysis::{write_wear_csv, WearReport};
+use multiaxle_scenario::{Maneuver, Scenario};
 use multiaxle_sim::run::{RunResult, TimeSeries};
 
 use crate::plot::{render_bars_svg, render_panels_svg, BarChart, Chart, Series};
-use crate::{write_atomic, OutputError};
+use multiaxle_output::{write_atomic, OutputError};
 
 /// The CSV text of a time series: shortest round-trip decimal of every value, so that a
 /// value read back is bit-identical to the one simulated.

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use multiaxle_tire::curves::{CurvePoint, SweepKind};
 
 use crate::plot::{render_panels_svg, Chart, Series};
-use crate::{write_atomic, OutputError};
+use multiaxle_output::{write_atomic, OutputError};
 
 /// The CSV header of [`curves_csv`].
 pub const CURVES_HEADER: &str = "sweep,fz_n,kappa,alpha_rad,gamma_rad,mu,fx_n,fy_n,mz_nm";

@@ -1,17 +1,22 @@
-//! The parts of a closed-loop run that do not need the plant or the controller (SPEC §7,
-//! §8): reference paths and the ISO 3888-1 course with its cone check ([`path`]), the
-//! drivers and speed procedures ([`driver`], the optimal preview law in [`optimal`]), TOML scenario files ([`scenario`]),
-//! tire wear ([`wear`]) and response metrics ([`metrics`]).
+//! Scenario files (SPEC §7): what a closed-loop run does, read from TOML and checked with
+//! errors that name the file and the field. A [`Scenario`] holds the duration, the initial
+//! speed, the road ([`multiaxle_world::Road`]), the [`Maneuver`] (step steer, sine with
+//! dwell, lane changes on a [`multiaxle_world::Path`], open-loop programs), the driver's
+//! [`SteeringLaw`] and [`SpeedSpec`], and motor faults ([`FaultEvent`], [`faults`]).
+//! [`Scenario::build_driver`] turns it into a [`multiaxle_driver::Driver`] for a vehicle
+//! ([`DriverContext`]).
 //!
 //! Everything is SI with ISO 8855 axes (x forward, y left, yaw positive to the left), and
-//! pure: plain parameter structs and functions, no global state, no I/O except reading a
-//! scenario's own files and writing `wear.csv` to a caller's writer.
+//! pure: plain values and functions, no global state, no I/O except reading a scenario's own
+//! files.
 //!
 //! A runner's loop, with a stand-in kinematic vehicle where the plant will go:
 //!
 //! ```
 //! use multiaxle_core::{LinearAxle, LinearVehicle};
-//! use multiaxle_scenario::{DriverContext, DriverInputs, Scenario, VehicleWear};
+//! use multiaxle_analysis::VehicleWear;
+//! use multiaxle_driver::DriverInputs;
+//! use multiaxle_scenario::{DriverContext, Scenario};
 //! use std::path::Path;
 //!
 //! let text = r#"
@@ -56,31 +61,12 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-pub mod driver;
 pub mod faults;
-mod linalg;
-pub mod metrics;
-pub mod optimal;
-pub mod path;
 pub mod scenario;
-pub mod table;
-pub mod wear;
 
-pub use driver::{
-    Driver, DriverError, DriverInputs, DriverOutput, HoldRule, PreviewDriver, SpeedController,
-    SpeedMode, SpeedOutput, SpeedParams, SteerProgram, Steering, SteeringOutput, SteeringParams,
-};
 pub use faults::{FaultEvent, FaultKind};
-pub use metrics::{fmvss126_yaw_ratios, iso7401_step, StepMetrics, YawRatios};
 pub use multiaxle_vehicle::FileError;
-pub use optimal::{
-    DesignVehicle, InternalModel, OptimalPreviewDriver, OptimalPreviewParams, PreviewGains,
-    YawFeedForward,
-};
-pub use path::{cones_hit, BodyRect, Cone, ConeHit, Iso3888Layout, Path, Pose, SmoothDlc};
 pub use scenario::{
-    check_file_name, DriverContext, Maneuver, Road, Scenario, SpeedSpec, SteeringLaw,
-    MAX_DURATION_S, MAX_OUTPUT_ROWS, MIN_SPEED_KMH,
+    check_file_name, DriverContext, Maneuver, Scenario, SpeedSpec, SteeringLaw, MAX_DURATION_S,
+    MAX_OUTPUT_ROWS, MIN_SPEED_KMH,
 };
-pub use table::TimeTable;
-pub use wear::{write_wear_csv, VehicleWear, WearParams, WearReport, WearSample, WheelWear};

@@ -48,8 +48,8 @@
 //!
 //! - `law`: the closed-loop steering law. `"optimal_preview"` (default) is the
 //!   linear-quadratic preview driver designed on the vehicle's own linear model
-//!   ([`crate::optimal`]); `"pure_pursuit"` the single-point kinematic law
-//!   ([`crate::driver::PreviewDriver`]).
+//!   ([`multiaxle_driver::optimal`]); `"pure_pursuit"` the single-point kinematic law
+//!   ([`multiaxle_driver::PreviewDriver`]).
 //! - `preview_time_s` \[s\]: the preview horizon T_p of the optimal law (default 2.0) or the
 //!   preview time of the pure-pursuit point (default 1.2).
 //! - `reaction_delay_s` \[s\] (0.15), `neuromuscular_lag_s` \[s\] (0.1), `steering_ratio`
@@ -59,7 +59,7 @@
 //!   `min_speed_mps` \[m/s\] (2), `hand_rate_weight_s2` \[s²\] (3.6e-4), `internal_model` (`"vehicle"`, the default: the
 //!   vehicle's own linear model; or `"controlled"`: the vehicle as its yaw-moment
 //!   controller's reference model describes it, as if the controller's whole feed-forward
-//!   were delivered): the optimal law only (see [`crate::optimal::OptimalPreviewParams`]).
+//!   were delivered): the optimal law only (see [`multiaxle_driver::OptimalPreviewParams`]).
 //! - `min_preview_m` \[m\] (8), `wheelbase_m` \[m\] (the vehicle's L_1k), `path_gain` \[–\] (1):
 //!   the pure-pursuit law only.
 //!
@@ -80,16 +80,16 @@ use multiaxle_vehicle::load::{from_table, from_toml_str};
 use multiaxle_vehicle::FileError;
 use serde::Deserialize;
 
-use crate::driver::{
+use multiaxle_core::LinearVehicle;
+use multiaxle_driver::driver::{
     sine_with_dwell_amplitude_rad, Driver, DriverError, HoldRule, PreviewDriver, SpeedController,
     SpeedMode, SpeedParams, SteerProgram, Steering, SteeringParams,
 };
-use crate::optimal::{
+use multiaxle_driver::optimal::{
     DesignVehicle, InternalModel, OptimalPreviewDriver, OptimalPreviewParams, YawFeedForward,
 };
-use crate::path::{BodyRect, Circle, Cone, Iso3888Layout, Line, Path, SmoothDlc};
-use crate::table::{parse_csv, TimeTable};
-use multiaxle_core::LinearVehicle;
+use multiaxle_driver::table::{parse_csv, TimeTable};
+use multiaxle_world::path::{BodyRect, Circle, Cone, Iso3888Layout, Line, Path, SmoothDlc};
 
 /// Standard gravity \[m/s²\] (for μg in the lane-change sizing).
 pub const G: f64 = 9.806_65;
@@ -419,9 +419,8 @@ struct OpenLoopFile {
 // ---------------------------------------------------------------------------------------
 // The checked form.
 
-/// Road friction (SPEC §6: uniform, split-μ, patches): the plant's own road description,
-/// so a scenario's road goes to the plant as it is.
-pub use multiaxle_plant::{FrictionPatch, Road};
+// The plant's own road description (SPEC §6), so a scenario's road goes to the plant as it is.
+use multiaxle_world::{FrictionPatch, Road};
 
 /// How the sine-with-dwell amplitude is set.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -527,7 +526,7 @@ pub struct SpeedGains {
 /// The closed-loop steering law of a scenario (`driver.law`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum SteeringLaw {
-    /// The linear-quadratic optimal preview driver ([`crate::optimal`]), the default.
+    /// The linear-quadratic optimal preview driver ([`multiaxle_driver::optimal`]), the default.
     #[default]
     OptimalPreview,
     /// The single-point pure-pursuit driver ([`PreviewDriver`]).
@@ -1412,7 +1411,7 @@ impl Scenario {
 
     /// The open-loop δ₁ program, `None` for closed-loop maneuvers. For a sine with dwell
     /// whose file gives neither amplitude nor angle at 0.3 g, `angle_at_0_3g_rad` \[rad\] must
-    /// be supplied (e.g. from the linear model: [`crate::driver::angle_for_lateral_accel_rad`]).
+    /// be supplied (e.g. from the linear model: [`multiaxle_driver::driver::angle_for_lateral_accel_rad`]).
     pub fn steer_program(
         &self,
         angle_at_0_3g_rad: Option<f64>,

@@ -3,8 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
+use multiaxle_driver::{SteerProgram, Steering};
 use multiaxle_scenario::scenario::{Maneuver, G};
-use multiaxle_scenario::{DriverContext, Scenario, SteerProgram, Steering, SteeringLaw};
+use multiaxle_scenario::{DriverContext, Scenario, SteeringLaw};
 
 fn scenarios_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")

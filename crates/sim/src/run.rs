@@ -11,12 +11,12 @@
 //! with [`Outcome::Failed`], keeping everything recorded up to that time. Only path-following
 //! maneuvers have a course to leave.
 
+use multiaxle_analysis::metrics::{error_stats, max_abs, rms};
+use multiaxle_analysis::{fmvss126_yaw_ratios, iso7401_step, WearReport};
 use multiaxle_control::ControllerParams;
-use multiaxle_scenario::metrics::{error_stats, max_abs, rms};
-use multiaxle_scenario::{
-    cones_hit, fmvss126_yaw_ratios, iso7401_step, Maneuver, Pose, Scenario, WearReport,
-};
+use multiaxle_scenario::{Maneuver, Scenario};
 use multiaxle_vehicle::Vehicle;
+use multiaxle_world::{cones_hit, Pose};
 use serde::Serialize;
 
 use crate::assemble::{controller_params, AssembleError};
@@ -378,7 +378,7 @@ pub(crate) fn summarize(
     simulated_s: f64,
     ts: &TimeSeries,
     wear: &[WearReport],
-    driver: &multiaxle_scenario::Driver,
+    driver: &multiaxle_driver::Driver,
 ) -> Summary {
     let col = |name: &str| ts.column(name).unwrap_or_default();
     let (t, r, r_ref, beta, beta_ref, u, ay, lat, delta) = (
@@ -430,7 +430,7 @@ pub(crate) fn summarize(
         _ => Vec::new(),
     };
     let program = match &driver.steering {
-        multiaxle_scenario::Steering::OpenLoop { program, .. } => Some(program.clone()),
+        multiaxle_driver::Steering::OpenLoop { program, .. } => Some(program.clone()),
         _ => None,
     };
     // ISO 7401 metrics for a step steer, and for an open-loop table that is a step (see

@@ -20,16 +20,18 @@
 //! Between calls the simulation rests at a controller tick with step 1 done, so that
 //! [`Simulation::measurements`] shows what the controller is about to see.
 
+use multiaxle_analysis::{VehicleWear, WearParams, WearSample};
 use multiaxle_control::{
     Controller, ControllerParams, DriveController, MDrive, Measurements, MotorHealth, WheelTorques,
 };
-use multiaxle_plant::{MotorCondition, MotorFault, Plant, PlantInputs, PlantOutputs, PlantParams};
-use multiaxle_scenario::driver::angle_for_lateral_accel_rad;
-use multiaxle_scenario::optimal::{MAX_DESIGN_SPEED_MPS, MAX_FEEDFORWARD_POINTS};
-use multiaxle_scenario::{
-    Driver, DriverContext, DriverInputs, DriverOutput, Scenario, SpeedController, SpeedMode,
-    SpeedParams, TimeTable, VehicleWear, WearParams, WearSample, YawFeedForward,
+use multiaxle_driver::driver::angle_for_lateral_accel_rad;
+use multiaxle_driver::optimal::{MAX_DESIGN_SPEED_MPS, MAX_FEEDFORWARD_POINTS};
+use multiaxle_driver::{
+    Driver, DriverInputs, DriverOutput, SpeedController, SpeedMode, SpeedParams, TimeTable,
+    YawFeedForward,
 };
+use multiaxle_plant::{MotorCondition, MotorFault, Plant, PlantInputs, PlantOutputs, PlantParams};
+use multiaxle_scenario::{DriverContext, Scenario};
 use multiaxle_scenario::{FaultEvent, FaultKind};
 use multiaxle_tire::TireModel;
 use multiaxle_vehicle::Vehicle;

@@ -121,7 +121,7 @@ fn report_tables() {
     lines.push(String::new());
     lines.push("preview-horizon sensitivity, mu 0.4, optimal preview".into());
     lines.push(header);
-    let base = multiaxle_scenario::OptimalPreviewParams::default().preview_time_s;
+    let base = multiaxle_driver::OptimalPreviewParams::default().preview_time_s;
     for scale in [0.7, 1.0, 1.3] {
         let tp = base * scale;
         let s = scenario(WET, &format!("preview_time_s = {tp}"));

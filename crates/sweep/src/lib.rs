@@ -1,7 +1,7 @@
 //! Parameter sweeps over vehicle, scenario and controller settings: plans ([`plan`]), runs in
 //! parallel ([`pipeline`]), stored in chunk files with an index so that a sweep resumes after
 //! an interruption and scales to millions of runs ([`store`]), split into shards for a cluster
-//! and joined again ([`mod@merge`]); and the speed benchmark of the standard runs ([`mod@bench`]).
+//! and joined again ([`mod@merge`]).
 //!
 //! Every run has a run id, its index in the full plan, and its row depends only on the plan
 //! and that id. That is what makes the results table the same bytes whatever the number of
@@ -9,7 +9,6 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-pub mod bench;
 pub mod exec;
 pub mod merge;
 pub mod pipeline;
@@ -41,7 +40,7 @@ pub enum SweepError {
     Io(String),
     /// Writing an output file failed.
     #[error("{0}")]
-    Output(#[from] multiaxle_report::OutputError),
+    Output(#[from] multiaxle_output::OutputError),
     /// Bad arguments (`--shard`, `--jobs`).
     #[error("{0}")]
     Args(String),

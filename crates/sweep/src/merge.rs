@@ -11,7 +11,7 @@ use std::collections::BinaryHeap;
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
-use multiaxle_report::write_atomic;
+use multiaxle_output::write_atomic;
 
 use crate::store::{
     self, check_fields, csv_fields, io_err, is_row_of, read_chunk, read_index, read_manifest,

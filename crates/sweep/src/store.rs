@@ -29,7 +29,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use multiaxle_report::write_atomic;
+use multiaxle_output::write_atomic;
 use serde::{Deserialize, Serialize};
 
 use crate::SweepError;

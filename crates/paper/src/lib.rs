@@ -4,6 +4,8 @@
 //!
 //! [`build`] runs the experiments ([`experiments`]), judges the claims ([`claims`]) and
 //! writes the files atomically; the page itself is assembled in [`html`].
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 pub mod allocation;
 pub mod claims;
@@ -17,10 +19,12 @@ use multiaxle_scenario::Scenario;
 use multiaxle_sim::run::Outcome;
 use multiaxle_vehicle::{Vehicle, BUILTINS};
 
-use crate::gains::{fuzzy_surface_csv, gains_charts, gains_csv, GainsRow};
-use crate::plot::{render_bars_svg, render_svg_with_legend, BarChart, Chart, Legend, Series};
-use crate::run_outputs::{fig11_charts, timeseries_csv, wear_bars, wear_csv};
-use crate::{write_atomic, OutputError};
+use multiaxle_output::{write_atomic, OutputError};
+use multiaxle_report::gains::{fuzzy_surface_csv, gains_charts, gains_csv, GainsRow};
+use multiaxle_report::plot::{
+    render_bars_svg, render_svg_with_legend, BarChart, Chart, Legend, Series,
+};
+use multiaxle_report::run_outputs::{fig11_charts, timeseries_csv, wear_bars, wear_csv};
 
 pub use claims::Claim;
 pub use experiments::{run_experiments, ExperimentOptions, Experiments};
@@ -648,7 +652,7 @@ fn fig11_replay(
     d: &experiments::DlcRun,
     w: &mut Writer,
 ) -> Result<String, OutputError> {
-    use crate::replay::{replay_html, ReplayRun};
+    use multiaxle_report::replay::{replay_html, ReplayRun};
     const REL: &str = "data/fig11_replay.html";
     let stopped = |r: &multiaxle_sim::run::RunResult| {
         r.summary

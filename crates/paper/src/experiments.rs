@@ -9,23 +9,24 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use multiaxle_control::Controller;
-use multiaxle_scenario::{InternalModel, Scenario, SteeringLaw};
+use multiaxle_driver::InternalModel;
+use multiaxle_scenario::{Scenario, SteeringLaw};
 use multiaxle_sim::run::{
     run, run_both, Comparison, ControllerKind, Outcome, RunOptions, RunResult,
 };
 use multiaxle_vehicle::Vehicle;
 
-use crate::gains::{fuzzy_surface, gains_table, GainsRow};
+use multiaxle_report::gains::{fuzzy_surface, gains_table, GainsRow};
 
 /// The scenario files the paper's experiments use, compiled in so that the report does not
 /// depend on the working directory.
 const DLC: (&str, &str) = (
     "scenarios/dlc-80kmh-mu04.toml",
-    include_str!("../../../../scenarios/dlc-80kmh-mu04.toml"),
+    include_str!("../../../scenarios/dlc-80kmh-mu04.toml"),
 );
 const SINE: (&str, &str) = (
     "scenarios/sine-with-dwell-60kmh.toml",
-    include_str!("../../../../scenarios/sine-with-dwell-60kmh.toml"),
+    include_str!("../../../scenarios/sine-with-dwell-60kmh.toml"),
 );
 /// The step steers of Figs. 12–13 (speed \[km/h\], μ, file).
 const STEPS: [(f64, f64, &str, &str); 6] = [
@@ -33,37 +34,37 @@ const STEPS: [(f64, f64, &str, &str); 6] = [
         20.0,
         0.8,
         "scenarios/step-steer-20kmh-mu08.toml",
-        include_str!("../../../../scenarios/step-steer-20kmh-mu08.toml"),
+        include_str!("../../../scenarios/step-steer-20kmh-mu08.toml"),
     ),
     (
         20.0,
         0.4,
         "scenarios/step-steer-20kmh-mu04.toml",
-        include_str!("../../../../scenarios/step-steer-20kmh-mu04.toml"),
+        include_str!("../../../scenarios/step-steer-20kmh-mu04.toml"),
     ),
     (
         40.0,
         0.8,
         "scenarios/step-steer-40kmh-mu08.toml",
-        include_str!("../../../../scenarios/step-steer-40kmh-mu08.toml"),
+        include_str!("../../../scenarios/step-steer-40kmh-mu08.toml"),
     ),
     (
         60.0,
         0.8,
         "scenarios/step-steer-60kmh-mu08.toml",
-        include_str!("../../../../scenarios/step-steer-60kmh-mu08.toml"),
+        include_str!("../../../scenarios/step-steer-60kmh-mu08.toml"),
     ),
     (
         40.0,
         0.4,
         "scenarios/step-steer-40kmh-mu04.toml",
-        include_str!("../../../../scenarios/step-steer-40kmh-mu04.toml"),
+        include_str!("../../../scenarios/step-steer-40kmh-mu04.toml"),
     ),
     (
         60.0,
         0.4,
         "scenarios/step-steer-60kmh-mu04.toml",
-        include_str!("../../../../scenarios/step-steer-60kmh-mu04.toml"),
+        include_str!("../../../scenarios/step-steer-60kmh-mu04.toml"),
     ),
 ];
 

@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use super::claims::Claim;
+use crate::claims::Claim;
 
 /// One figure of the page.
 #[derive(Clone, Debug, PartialEq)]

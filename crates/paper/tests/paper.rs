@@ -9,7 +9,7 @@ use std::sync::OnceLock;
 mod common;
 use common::{chromium, chromium_available};
 
-use multiaxle_report::paper::{build, PaperOptions, FIGURE_IDS};
+use multiaxle_paper::{build, PaperOptions, FIGURE_IDS};
 use serde_json::Value;
 
 /// Builds the report once for all tests of this file.

@@ -25,8 +25,8 @@
 //! and the rate limit.
 
 use crate::optimal::OptimalPreviewDriver;
-use crate::path::Path;
 use crate::table::TimeTable;
+use multiaxle_world::path::Path;
 
 /// Standard gravity \[m/s²\], for the default force limit.
 const G: f64 = 9.806_65;
@@ -915,7 +915,7 @@ impl Driver {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::path::Line;
+    use multiaxle_world::path::Line;
 
     #[test]
     fn delay_line_delays_by_the_asked_time() {

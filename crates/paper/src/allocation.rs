@@ -13,11 +13,11 @@ use multiaxle_sim::run::{run_with_params, ControllerKind, Outcome, RunOptions, S
 use multiaxle_sim::signals::wheel_label;
 use multiaxle_vehicle::Vehicle;
 
-use super::experiments::{ExperimentError, Experiments};
-use super::html::{table, Section};
-use super::{csv_field, f2, f3, outcome_text, Writer};
-use crate::plot::{Chart, Series};
-use crate::OutputError;
+use crate::experiments::{ExperimentError, Experiments};
+use crate::html::{table, Section};
+use crate::{csv_field, f2, f3, outcome_text, Writer};
+use multiaxle_output::OutputError;
+use multiaxle_report::plot::{Chart, Series};
 
 /// The controllers compared: (label, controller name, reference name).
 const VARIANTS: [(&str, &str, &str); 6] = [

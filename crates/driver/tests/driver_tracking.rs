@@ -9,8 +9,9 @@
 
 use std::f64::consts::PI;
 
-use multiaxle_scenario::path::{Circle, Line};
-use multiaxle_scenario::{DriverInputs, Path, PreviewDriver, SteeringParams};
+use multiaxle_driver::{DriverInputs, PreviewDriver, SteeringParams};
+use multiaxle_world::path::{Circle, Line};
+use multiaxle_world::Path;
 
 struct Kinematic {
     x: f64,
@@ -141,7 +142,7 @@ fn recovers_from_an_offset_onto_a_circle() {
 fn follows_the_papers_lane_change_at_80_kmh() {
     // The kinematic vehicle has no tire limit, so this checks the driver's geometry and
     // timing only: with 1.2 s of preview it cuts the transitions a little.
-    use multiaxle_scenario::SmoothDlc;
+    use multiaxle_world::SmoothDlc;
     let u = 80.0 / 3.6;
     let l = SmoothDlc::transition_length_for_peak_ay(3.5, u, 0.7 * 0.4 * 9.81).unwrap();
     let dlc = SmoothDlc {

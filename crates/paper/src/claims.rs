@@ -5,10 +5,10 @@
 use serde::Serialize;
 use serde_json::{json, Value};
 
-use crate::run_outputs::outer_tires;
+use multiaxle_report::run_outputs::outer_tires;
 use multiaxle_sim::run::{Outcome, RunResult};
 
-use super::experiments::{Experiments, StepCase};
+use crate::experiments::{Experiments, StepCase};
 
 /// One claim of SPEC §9 as measured.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -78,7 +78,7 @@ fn sideslip_zero_kmh(ex: &Experiments) -> Option<f64> {
     })
 }
 
-fn gain_at(ex: &Experiments, kmh: f64) -> Option<&crate::gains::GainsRow> {
+fn gain_at(ex: &Experiments, kmh: f64) -> Option<&multiaxle_report::gains::GainsRow> {
     ex.gains.iter().find(|r| (r.speed_kmh - kmh).abs() < 1e-9)
 }
 
@@ -426,7 +426,7 @@ fn e5(ex: &Experiments) -> Claim {
         };
     };
     let better = edrive_better(&d.edrive, &d.mdrive);
-    let lane = crate::run_outputs::lane_half_width_m(&ex.dlc_scenario);
+    let lane = multiaxle_report::run_outputs::lane_half_width_m(&ex.dlc_scenario);
     let sens: Vec<Value> = ex
         .dlc
         .iter()
@@ -445,7 +445,7 @@ fn e5(ex: &Experiments) -> Claim {
             })
         })
         .collect();
-    let verdict = |r: &crate::paper::experiments::DlcRun| {
+    let verdict = |r: &crate::experiments::DlcRun| {
         format!(
             "{}: {} (E-drive smaller on: {}; E {}, M {})",
             r.variant.label,
@@ -477,7 +477,7 @@ fn e5(ex: &Experiments) -> Claim {
         paper: "Double lane change at 80 km/h on μ 0.4: the E-drive has smaller yaw-rate error, sideslip and lateral path error than the M-drive at the same speed.".into(),
         measured: json!({
             "driver": format!("the scenario's default driver, {:?} law (preview horizon {} s, reaction delay {} s, neuromuscular lag {} s, steering ratio {}, lateral-acceleration weight {} s⁴/m², hand-rate weight {} s², internal model: the vehicle's own linear model), chosen against the uncontrolled vehicles' sanity criteria; the M-drive follows the E-drive's speed trace",
-                ex.dlc_scenario.steering_law, crate::paper::experiments::driver_preview_s(&ex.dlc_scenario),
+                ex.dlc_scenario.steering_law, crate::experiments::driver_preview_s(&ex.dlc_scenario),
                 st.reaction_delay_s, st.neuromuscular_lag_s, st.steering_ratio,
                 o.accel_weight_s4_per_m2, o.hand_rate_weight_s2),
             "optimal_preview_accel_weight_s4_per_m2": o.accel_weight_s4_per_m2,

@@ -31,8 +31,8 @@ pub struct Case {
 /// The standard runs: the E-drive double lane change of the default vehicle (the speed
 /// target of the project), the same with the M-drive baseline, and an E-drive step steer.
 pub fn standard_cases() -> Vec<Case> {
-    const DLC: &str = include_str!("../../../scenarios/dlc-80kmh-mu04.toml");
-    const STEP: &str = include_str!("../../../scenarios/step-steer-40kmh-mu08.toml");
+    const DLC: &str = include_str!("../../../../scenarios/dlc-80kmh-mu04.toml");
+    const STEP: &str = include_str!("../../../../scenarios/step-steer-40kmh-mu08.toml");
     let case = |file: &'static str, scenario, controller: ControllerKind| Case {
         name: format!("{}/{}", file.trim_end_matches(".toml"), controller.name()),
         file,

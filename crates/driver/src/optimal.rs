@@ -119,8 +119,8 @@ use crate::driver::{
     SteeringOutput, SteeringParams,
 };
 use crate::linalg::{dare_single_input, Mat};
-use crate::path::Path;
 use multiaxle_core::LinearVehicle;
+use multiaxle_world::path::Path;
 
 /// Spacing of the speed grid the gains are designed on \[m/s\].
 pub const SPEED_GRID_MPS: f64 = 0.5;
@@ -843,8 +843,8 @@ impl OptimalPreviewDriver {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::path::{Circle, Line, SmoothDlc};
     use multiaxle_core::LinearAxle;
+    use multiaxle_world::path::{Circle, Line, SmoothDlc};
 
     /// A textbook car: 1500 kg, I_z 2500 kg m², front axle 1.2 m ahead with 100 kN/rad,
     /// rear 1.5 m behind with 120 kN/rad (understeer).
