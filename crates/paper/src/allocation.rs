@@ -4,17 +4,16 @@
 //! start of the lane change, for the paper's rules and the optimal allocation).
 
 use std::fmt::Write as _;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 
 use multiaxle_scenario::{FaultEvent, FaultKind, Scenario};
 use multiaxle_sim::assemble::{controller_params, DriveVariant};
-use multiaxle_sim::run::{run_with_params, ControllerKind, Outcome, RunOptions, Summary};
+use multiaxle_sim::run::{run_with_params, Outcome, RunOptions, Summary};
 use multiaxle_sim::signals::wheel_label;
 use multiaxle_vehicle::Vehicle;
 
-use crate::experiments::{ExperimentError, Experiments};
+use crate::experiments::{DlcRun, ExperimentError, Experiments};
 use crate::html::{table, Section};
+use crate::jobs::run_jobs;
 use crate::{csv_field, f2, f3, outcome_text, Writer};
 use multiaxle_output::OutputError;
 use multiaxle_report::plot::{Chart, Series};
@@ -110,21 +109,12 @@ fn with_faults(dlc: &Scenario, wheels: &[usize], at_s: f64) -> Scenario {
 }
 
 /// When the lane change starts \[s\]: the first sample at which the fault-free E-drive is
-/// 5 cm off its initial line.
-fn lane_change_start_s(vehicle: &Vehicle, dlc: &Scenario) -> Result<f64, ExperimentError> {
-    let params = controller_params(vehicle).map_err(|e| ExperimentError::Input(e.to_string()))?;
-    let r = run_with_params(
-        dlc,
-        vehicle,
-        &params,
-        ControllerKind::Edrive,
-        &RunOptions::default(),
-        &mut |_| {},
-    )
-    .map_err(|e| ExperimentError::Input(e.to_string()))?;
+/// 5 cm off its initial line, from the default-driver lane change the experiments ran.
+fn lane_change_start_s(dlc: &DlcRun) -> Result<f64, ExperimentError> {
+    let ts = &dlc.edrive.timeseries;
     let (t, y) = (
-        r.timeseries.column("t_s").unwrap_or_default(),
-        r.timeseries.column("y_m").unwrap_or_default(),
+        ts.column("t_s").unwrap_or_default(),
+        ts.column("y_m").unwrap_or_default(),
     );
     let y0 = y.first().copied().unwrap_or(0.0);
     t.iter()
@@ -135,14 +125,10 @@ fn lane_change_start_s(vehicle: &Vehicle, dlc: &Scenario) -> Result<f64, Experim
 }
 
 fn jobs(vehicle: &Vehicle, ex: &Experiments) -> Result<(Vec<Job>, f64), ExperimentError> {
-    let dlc = ex
-        .dlc
-        .iter()
-        .find(|d| d.default_driver)
-        .map(|d| d.variant.scenario(&ex.dlc_scenario))
-        .ok_or_else(|| {
-            ExperimentError::Input("the default-driver lane change is missing".into())
-        })?;
+    let default_run = ex.dlc.iter().find(|d| d.default_driver).ok_or_else(|| {
+        ExperimentError::Input("the default-driver lane change is missing".into())
+    })?;
+    let dlc = default_run.variant.scenario(&ex.dlc_scenario);
     let mut jobs = Vec::new();
     let cases = std::iter::once(("DLC 80 km/h μ 0.4".to_string(), dlc.clone())).chain(
         ex.steps.iter().map(|c| {
@@ -171,7 +157,7 @@ fn jobs(vehicle: &Vehicle, ex: &Experiments) -> Result<(Vec<Job>, f64), Experime
             variant: variant("edrive-wear", "paper", Some(w))?,
         });
     }
-    let at = lane_change_start_s(vehicle, &dlc)?;
+    let at = lane_change_start_s(default_run)?;
     let n = 2 * vehicle.axles.len();
     let mut sets: Vec<Vec<usize>> = vec![Vec::new()];
     sets.extend((0..n).map(|i| vec![i]));
@@ -199,40 +185,23 @@ pub fn run(
     let vehicle = &ex.vehicle;
     let (jobs, fault_time_s) = jobs(vehicle, ex)?;
     let params = controller_params(vehicle).map_err(|e| ExperimentError::Input(e.to_string()))?;
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<Summary, String>>>> = Mutex::new(vec![None; jobs.len()]);
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(jobs.len());
     progress(&format!(
         "beyond the paper: {} allocation and fault runs",
         jobs.len()
     ));
-    std::thread::scope(|s| {
-        for _ in 0..threads {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::SeqCst);
-                let Some(job) = jobs.get(i) else { break };
-                let p = job.variant.apply(&params);
-                let out = run_with_params(
-                    &job.scenario,
-                    vehicle,
-                    &p,
-                    job.variant.kind,
-                    &RunOptions::default(),
-                    &mut |_| {},
-                )
-                .map(|r| r.summary)
-                .map_err(|e| e.to_string());
-                if let Ok(mut r) = results.lock() {
-                    r[i] = Some(out);
-                }
-            });
-        }
-    });
-    let results = results
-        .into_inner()
-        .map_err(|_| ExperimentError::Input("a worker thread panicked".into()))?;
+    let results = run_jobs(&jobs, 0, &|_, _| {}, &|job: &Job| {
+        let p = job.variant.apply(&params);
+        run_with_params(
+            &job.scenario,
+            vehicle,
+            &p,
+            job.variant.kind,
+            &RunOptions::default(),
+            &mut |_| {},
+        )
+        .map(|r| r.summary)
+        .map_err(|e| e.to_string())
+    })?;
     let mut study = AllocationStudy {
         compare: Vec::new(),
         wear: Vec::new(),
@@ -240,16 +209,10 @@ pub fn run(
         fault_time_s,
     };
     for (job, r) in jobs.into_iter().zip(results) {
-        let summary = match r {
-            Some(Ok(s)) => s,
-            Some(Err(message)) => {
-                return Err(ExperimentError::Run {
-                    what: format!("{:?}", job.group),
-                    message,
-                })
-            }
-            None => return Err(ExperimentError::Input("a run did not finish".into())),
-        };
+        let summary = r.map_err(|message| ExperimentError::Run {
+            what: format!("{:?}", job.group),
+            message,
+        })?;
         match job.group {
             Group::Compare { case, label } => study.compare.push((case, label, summary)),
             Group::Wear { weight } => study.wear.push((weight, summary)),

@@ -5,18 +5,19 @@
 //! chain of runs rather than their sum.
 
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 
 use multiaxle_control::Controller;
 use multiaxle_driver::InternalModel;
-use multiaxle_scenario::{Scenario, SteeringLaw};
+use multiaxle_scenario::{Maneuver, Scenario, SteeringLaw};
 use multiaxle_sim::run::{
     run, run_both, Comparison, ControllerKind, Outcome, RunOptions, RunResult,
 };
 use multiaxle_vehicle::Vehicle;
+use multiaxle_world::Road;
 
 use multiaxle_report::gains::{fuzzy_surface, gains_table, GainsRow};
+
+use crate::jobs::run_jobs;
 
 /// The scenario files the paper's experiments use, compiled in so that the report does not
 /// depend on the working directory.
@@ -295,18 +296,27 @@ fn scenario(file: &str, text: &str) -> Result<Scenario, ExperimentError> {
         .map_err(|e| ExperimentError::Input(e.to_string()))
 }
 
-/// The steady-state plant-point scenario at `speed_kmh` holding `delta_deg`.
-fn plant_point_scenario(speed_kmh: f64, delta_deg: f64) -> Result<Scenario, ExperimentError> {
-    let text = format!(
-        "name = \"steady-gain-{speed_kmh:.0}kmh\"\n\
-         description = \"Constant first-axle angle {delta_deg:.3} deg at {speed_kmh} km/h, M-drive, mu 0.8\"\n\
-         duration_s = {PLANT_POINT_DURATION_S}\n\
-         initial_speed_kmh = {speed_kmh}\n\
-         output_interval_s = 0.01\n\
-         [road]\nmu = 0.8\n\
-         [maneuver]\nkind = \"step_steer\"\nangle_deg = {delta_deg}\nstart_time_s = 0.5\nramp_time_s = 0.2\n"
+/// The steady-state plant-point scenario at `speed_kmh` holding `delta_rad` on μ 0.8.
+fn plant_point_scenario(speed_kmh: f64, delta_rad: f64) -> Scenario {
+    let delta_deg = delta_rad.to_degrees();
+    let mut s = Scenario::with_defaults(
+        "steady-gain (built in)",
+        &format!("steady-gain-{speed_kmh:.0}kmh"),
+        PLANT_POINT_DURATION_S,
+        speed_kmh / 3.6,
+        Road::Uniform { mu: 0.8 },
+        Maneuver::StepSteer {
+            // Through degrees, as the report has always given this angle (bit-identical
+            // outputs; the round trip can move it by an ulp).
+            angle_rad: delta_deg.to_radians(),
+            start_s: 0.5,
+            ramp_s: 0.2,
+        },
     );
-    scenario("steady-gain (built in)", &text)
+    s.description = format!(
+        "Constant first-axle angle {delta_deg:.3} deg at {speed_kmh} km/h, M-drive, mu 0.8"
+    );
+    s
 }
 
 fn mean(v: &[f64]) -> f64 {
@@ -406,14 +416,20 @@ fn kind_label(k: ControllerKind) -> &'static str {
     }
 }
 
-/// Runs every experiment on `vehicle`; `progress` is told which one starts (it may be called
-/// from several threads).
-pub fn run_experiments(
-    vehicle: &Vehicle,
-    options: &ExperimentOptions,
-    progress: &(dyn Fn(&str) + Sync),
-) -> Result<Experiments, ExperimentError> {
-    progress("linear model: gains against speed (Figs. 2, 5, 7, 8)");
+/// The inputs every job reads: the vehicle, the E5 settings and the parsed scenarios.
+struct Inputs<'a> {
+    vehicle: &'a Vehicle,
+    variants: Vec<DlcVariant>,
+    dlc: Scenario,
+    sine: Scenario,
+    steps: Vec<Scenario>,
+}
+
+/// The linear-model results (Figs. 2, 5, 7, 8; E2): the gains against speed, the speeds
+/// where G_ff1·G_ff2 changes sign and the fuzzy surface.
+type LinearResults = (Vec<GainsRow>, Vec<f64>, Vec<(f64, f64, f64)>);
+
+fn linear_results(vehicle: &Vehicle) -> Result<LinearResults, ExperimentError> {
     let lin = vehicle.linear();
     let params = multiaxle_sim::assemble::controller_params(vehicle)
         .map_err(|e| ExperimentError::Input(format!("{}: {e}", vehicle.name())))?;
@@ -429,29 +445,20 @@ pub fn run_experiments(
         }
     };
     let gff_sign_changes_kmh = sign_changes(&product, 1.0, 120.0, 0.05);
-    let fuzzy = fuzzy_surface(&controller);
+    Ok((gains, gff_sign_changes_kmh, fuzzy_surface(&controller)))
+}
 
-    let dlc_scenario = scenario(DLC.0, DLC.1)?;
-    let sine_scenario = scenario(SINE.0, SINE.1)?;
-    let step_scenarios = STEPS
-        .iter()
-        .map(|(_, _, f, t)| scenario(f, t))
-        .collect::<Result<Vec<_>, _>>()?;
-
-    let mut jobs = Vec::new();
-    // The longest chains first, so the queue ends with short runs on every core.
-    let variants: Vec<DlcVariant> = std::iter::once(DlcVariant::baseline())
-        .chain(options.dlc_variants.iter().cloned())
-        .collect();
-    for i in 0..variants.len() {
-        jobs.push(Job::Dlc(i));
-    }
+/// The closed-loop jobs, the longest chains first so that the queue ends with short runs on
+/// every core.
+fn plan_jobs(vehicle: &Vehicle, options: &ExperimentOptions, variants: usize) -> Vec<Job> {
+    let mut jobs: Vec<Job> = (0..variants).map(Job::Dlc).collect();
     for (i, _) in STEPS.iter().enumerate() {
         jobs.push(Job::Step(i, ControllerKind::Edrive));
         jobs.push(Job::Step(i, ControllerKind::Mdrive));
     }
     jobs.push(Job::Sine(ControllerKind::Edrive));
     jobs.push(Job::Sine(ControllerKind::Mdrive));
+    let lin = vehicle.linear();
     for &kmh in &options.plant_speeds_kmh {
         let u = kmh / 3.6;
         let gain = lin
@@ -467,65 +474,61 @@ pub fn run_experiments(
         };
         jobs.push(Job::Plant(kmh, d));
     }
+    jobs
+}
 
-    let total = jobs.len();
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<JobOut, ExperimentError>>>> =
-        Mutex::new((0..total).map(|_| None).collect());
-    let threads = if options.threads == 0 {
-        std::thread::available_parallelism().map_or(2, |n| n.get())
-    } else {
-        options.threads
-    }
-    .min(total.max(1));
-
-    let work = |job: &Job| -> Result<JobOut, ExperimentError> {
-        let err = |what: String| {
-            move |e: multiaxle_sim::run::RunError| ExperimentError::Run {
-                what,
-                message: e.to_string(),
-            }
-        };
-        match *job {
-            Job::Plant(kmh, d) => {
-                let sc = plant_point_scenario(kmh, d.to_degrees())?;
-                let u = kmh / 3.6;
-                let options = RunOptions {
-                    speed_trace: Some(vec![(0.0, u), (PLANT_POINT_DURATION_S + 10.0, u)]),
-                    ..RunOptions::default()
-                };
-                let r = run(&sc, vehicle, ControllerKind::Mdrive, &options)
-                    .map_err(err(format!("steady point {kmh} km/h")))?;
-                Ok(JobOut::Plant(Box::new(plant_point(vehicle, kmh, d, &r))))
-            }
-            Job::Dlc(i) => {
-                let var = &variants[i];
-                let sc = var.scenario(&dlc_scenario);
-                let v = var.vehicle(vehicle);
-                let (e, m, c) = run_both(&sc, &v, &RunOptions::default(), &mut |_| {})
-                    .map_err(err(format!("DLC {}", var.label)))?;
-                Ok(JobOut::Dlc(Box::new(DlcRun {
-                    variant: var.clone(),
-                    preview_time_s: driver_preview_s(&sc),
-                    default_driver: i == 0,
-                    edrive: e,
-                    mdrive: m,
-                    comparison: c,
-                })))
-            }
-            Job::Step(i, kind) => {
-                let r = run(&step_scenarios[i], vehicle, kind, &RunOptions::default())
-                    .map_err(err(step_scenarios[i].name.clone()))?;
-                Ok(JobOut::Step(i, kind, Box::new(r)))
-            }
-            Job::Sine(kind) => {
-                let r = run(&sine_scenario, vehicle, kind, &RunOptions::default())
-                    .map_err(err(sine_scenario.name.clone()))?;
-                Ok(JobOut::Sine(kind, Box::new(r)))
-            }
+/// Runs one job.
+fn run_job(job: &Job, inp: &Inputs) -> Result<JobOut, ExperimentError> {
+    let vehicle = inp.vehicle;
+    let err = |what: String| {
+        move |e: multiaxle_sim::run::RunError| ExperimentError::Run {
+            what,
+            message: e.to_string(),
         }
     };
-    let describe = |job: &Job| match *job {
+    match *job {
+        Job::Plant(kmh, d) => {
+            let sc = plant_point_scenario(kmh, d);
+            let u = kmh / 3.6;
+            let options = RunOptions {
+                speed_trace: Some(vec![(0.0, u), (PLANT_POINT_DURATION_S + 10.0, u)]),
+                ..RunOptions::default()
+            };
+            let r = run(&sc, vehicle, ControllerKind::Mdrive, &options)
+                .map_err(err(format!("steady point {kmh} km/h")))?;
+            Ok(JobOut::Plant(Box::new(plant_point(vehicle, kmh, d, &r))))
+        }
+        Job::Dlc(i) => {
+            let var = &inp.variants[i];
+            let sc = var.scenario(&inp.dlc);
+            let v = var.vehicle(vehicle);
+            let (e, m, c) = run_both(&sc, &v, &RunOptions::default(), &mut |_| {})
+                .map_err(err(format!("DLC {}", var.label)))?;
+            Ok(JobOut::Dlc(Box::new(DlcRun {
+                variant: var.clone(),
+                preview_time_s: driver_preview_s(&sc),
+                default_driver: i == 0,
+                edrive: e,
+                mdrive: m,
+                comparison: c,
+            })))
+        }
+        Job::Step(i, kind) => {
+            let r = run(&inp.steps[i], vehicle, kind, &RunOptions::default())
+                .map_err(err(inp.steps[i].name.clone()))?;
+            Ok(JobOut::Step(i, kind, Box::new(r)))
+        }
+        Job::Sine(kind) => {
+            let r = run(&inp.sine, vehicle, kind, &RunOptions::default())
+                .map_err(err(inp.sine.name.clone()))?;
+            Ok(JobOut::Sine(kind, Box::new(r)))
+        }
+    }
+}
+
+/// What the progress line says of a job.
+fn describe(job: &Job, variants: &[DlcVariant]) -> String {
+    match *job {
         Job::Plant(kmh, d) => format!(
             "Fig. 2 steady-state point on the plant: {kmh:.0} km/h, δ1 = {:.3}°, M-drive",
             d.to_degrees()
@@ -541,40 +544,68 @@ pub fn run_experiments(
             kind_label(k)
         ),
         Job::Sine(k) => format!("sine with dwell 60 km/h, {}", kind_label(k)),
-    };
-    std::thread::scope(|s| {
-        for _ in 0..threads {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::SeqCst);
-                let Some(job) = jobs.get(i) else { break };
-                progress(&format!("[{:>2}/{total}] {}", i + 1, describe(job)));
-                let out = work(job);
-                if let Ok(mut r) = results.lock() {
-                    r[i] = Some(out);
-                }
-            });
-        }
-    });
-    let results = results
-        .into_inner()
-        .map_err(|_| ExperimentError::Input("a worker thread panicked".into()))?;
+    }
+}
 
+/// Runs every experiment on `vehicle`; `progress` is told which one starts (it may be called
+/// from several threads).
+pub fn run_experiments(
+    vehicle: &Vehicle,
+    options: &ExperimentOptions,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Experiments, ExperimentError> {
+    progress("linear model: gains against speed (Figs. 2, 5, 7, 8)");
+    let (gains, gff_sign_changes_kmh, fuzzy) = linear_results(vehicle)?;
+    let inp = Inputs {
+        vehicle,
+        variants: std::iter::once(DlcVariant::baseline())
+            .chain(options.dlc_variants.iter().cloned())
+            .collect(),
+        dlc: scenario(DLC.0, DLC.1)?,
+        sine: scenario(SINE.0, SINE.1)?,
+        steps: STEPS
+            .iter()
+            .map(|(_, _, f, t)| scenario(f, t))
+            .collect::<Result<Vec<_>, _>>()?,
+    };
+    let jobs = plan_jobs(vehicle, options, inp.variants.len());
+    let total = jobs.len();
+    let results = run_jobs(
+        &jobs,
+        options.threads,
+        &|i, job| {
+            progress(&format!(
+                "[{:>2}/{total}] {}",
+                i + 1,
+                describe(job, &inp.variants)
+            ))
+        },
+        &|job| run_job(job, &inp),
+    )?;
+    collect(vehicle, inp, results, (gains, gff_sign_changes_kmh, fuzzy))
+}
+
+/// The experiments from the jobs' results, in the order the report shows them.
+fn collect(
+    vehicle: &Vehicle,
+    inp: Inputs,
+    results: Vec<Result<JobOut, ExperimentError>>,
+    (gains, gff_sign_changes_kmh, fuzzy): LinearResults,
+) -> Result<Experiments, ExperimentError> {
     let mut plant_points = Vec::new();
     let mut dlc = Vec::new();
     let mut step_e: Vec<Option<RunResult>> = vec![None; STEPS.len()];
     let mut step_m: Vec<Option<RunResult>> = vec![None; STEPS.len()];
     let (mut sine_e, mut sine_m) = (None, None);
     for r in results {
-        match r {
-            None => return Err(ExperimentError::Input("a run did not finish".into())),
-            Some(Err(e)) => return Err(e),
-            Some(Ok(JobOut::Plant(p))) => plant_points.push(*p),
-            Some(Ok(JobOut::Dlc(d))) => dlc.push(*d),
-            Some(Ok(JobOut::Step(i, k, r))) => match k {
+        match r? {
+            JobOut::Plant(p) => plant_points.push(*p),
+            JobOut::Dlc(d) => dlc.push(*d),
+            JobOut::Step(i, k, r) => match k {
                 ControllerKind::Edrive => step_e[i] = Some(*r),
                 ControllerKind::Mdrive => step_m[i] = Some(*r),
             },
-            Some(Ok(JobOut::Sine(k, r))) => match k {
+            JobOut::Sine(k, r) => match k {
                 ControllerKind::Edrive => sine_e = Some(*r),
                 ControllerKind::Mdrive => sine_m = Some(*r),
             },
@@ -583,7 +614,7 @@ pub fn run_experiments(
     plant_points.sort_by(|a, b| a.speed_kmh.total_cmp(&b.speed_kmh));
     let missing = || ExperimentError::Input("a run is missing".into());
     let mut steps = Vec::new();
-    for (i, sc) in step_scenarios.into_iter().enumerate() {
+    for (i, sc) in inp.steps.into_iter().enumerate() {
         steps.push(StepCase {
             speed_kmh: STEPS[i].0,
             mu: STEPS[i].1,
@@ -598,10 +629,10 @@ pub fn run_experiments(
         gff_sign_changes_kmh,
         fuzzy,
         plant_points,
-        dlc_scenario,
+        dlc_scenario: inp.dlc,
         dlc,
         steps,
-        sine_scenario,
+        sine_scenario: inp.sine,
         sine: (sine_e.ok_or_else(missing)?, sine_m.ok_or_else(missing)?),
     })
 }

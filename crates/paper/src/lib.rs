@@ -11,6 +11,7 @@ pub mod allocation;
 pub mod claims;
 pub mod experiments;
 pub mod html;
+mod jobs;
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -268,10 +269,28 @@ fn sections(ex: &Experiments, w: &mut Writer) -> Result<Vec<Section>, OutputErro
         "data/gains.csv",
         &gains_csv(&ex.gains).map_err(|m| w.content("data/gains.csv", m))?,
     )?;
-    let lin = ex.vehicle.linear();
-    let mut out = Vec::new();
+    let base = gains_charts(&ex.gains, &name);
+    Ok(vec![
+        fig2_section(ex, w, &base, &gains_file)?,
+        fig5_section(ex, w, &base, &gains_file)?,
+        fig7_section(ex, w)?,
+        fig8_section(ex, w, &base, &gains_file)?,
+        fig11_section(ex, w)?,
+        // Figs. 12–13.
+        wear_section(ex, w)?,
+        beyond_section(ex, w)?,
+        vehicle_section(&ex.vehicle),
+    ])
+}
 
-    // ---- Fig. 2: linear model with the plant's measured points.
+/// Fig. 2: the linear model's steady-state gains with the plant's measured points.
+fn fig2_section(
+    ex: &Experiments,
+    w: &mut Writer,
+    base: &[Chart],
+    gains_file: &str,
+) -> Result<Section, OutputError> {
+    let lin = ex.vehicle.linear();
     let mut plant_csv = String::from(
         "speed_kmh,delta1_rad,yaw_gain_per_s,sideslip_gain,ay_mps2,yaw_drift,linear_yaw_gain_per_s,linear_sideslip_gain,outcome\n",
     );
@@ -291,7 +310,6 @@ fn sections(ex: &Experiments, w: &mut Writer) -> Result<Vec<Section>, OutputErro
         );
     }
     let plant_file = w.file("data/fig02_plant_points.csv", &plant_csv)?;
-    let base = gains_charts(&ex.gains, &name);
     let plant_pts = |f: fn(&experiments::PlantPoint) -> f64| {
         ex.plant_points
             .iter()
@@ -328,7 +346,7 @@ fn sections(ex: &Experiments, w: &mut Writer) -> Result<Vec<Section>, OutputErro
         .iter()
         .map(|p| p.yaw_drift)
         .fold(0.0, f64::max);
-    out.push(Section {
+    Ok(Section {
         id: "fig2".into(),
         title: "Fig. 2 — steady-state gains of the uncontrolled vehicle".into(),
         paragraphs: vec![
@@ -347,19 +365,26 @@ fn sections(ex: &Experiments, w: &mut Writer) -> Result<Vec<Section>, OutputErro
                 "fig02a",
                 &fig2a,
                 "Yaw-rate gain r/δ1 against speed: model, neutral steer and plant points.".into(),
-                vec![gains_file.clone(), plant_file.clone()],
+                vec![gains_file.to_string(), plant_file.clone()],
             )?,
             w.line(
                 "fig02b",
                 &fig2b,
                 "Sideslip gain β/δ1 against speed: model and plant points.".into(),
-                vec![gains_file.clone(), plant_file.clone()],
+                vec![gains_file.to_string(), plant_file.clone()],
             )?,
         ],
         html: String::new(),
-    });
+    })
+}
 
-    // ---- Fig. 5: feed-forward gains with the sign change marked.
+/// Fig. 5: the feed-forward gains with the speeds where their product changes sign.
+fn fig5_section(
+    ex: &Experiments,
+    w: &mut Writer,
+    base: &[Chart],
+    gains_file: &str,
+) -> Result<Section, OutputError> {
     let mut fig5 = base[2].clone();
     fig5.title =
         "Fig. 5 Feed-forward gains G_ff1 (sideslip target) and G_ff2 (yaw-rate target)".into();
@@ -380,7 +405,7 @@ fn sections(ex: &Experiments, w: &mut Writer) -> Result<Vec<Section>, OutputErro
             vec![(*c, lo), (*c, hi)],
         ));
     }
-    out.push(Section {
+    Ok(Section {
         id: "fig5".into(),
         title: "Fig. 5 — feed-forward gains".into(),
         paragraphs: vec![format!(
@@ -399,12 +424,14 @@ fn sections(ex: &Experiments, w: &mut Writer) -> Result<Vec<Section>, OutputErro
             "fig05",
             &fig5,
             "G_ff1 and G_ff2 in MN·m per rad of δ1 against speed.".into(),
-            vec![gains_file.clone()],
+            vec![gains_file.to_string()],
         )?],
         html: String::new(),
-    });
+    })
+}
 
-    // ---- Fig. 7: the fuzzy weight.
+/// Fig. 7: the fuzzy weight of the two feed-forward targets.
+fn fig7_section(ex: &Experiments, w: &mut Writer) -> Result<Section, OutputError> {
     let fuzzy_file = w.file(
         "data/fig07_fuzzy_surface.csv",
         &fuzzy_surface_csv(&ex.fuzzy),
@@ -428,7 +455,7 @@ fn sections(ex: &Experiments, w: &mut Writer) -> Result<Vec<Section>, OutputErro
             .collect(),
         y_range: Some((0.0, 1.0)),
     };
-    out.push(Section {
+    Ok(Section {
         id: "fig7".into(),
         title: "Fig. 7 — fuzzy weight of the two feed-forward targets".into(),
         paragraphs: vec!["Mamdani inference of Table 1 (SPEC §4) on the grid r12 = −1 … 1 (step 0.1) × 0 … 120 km/h (step 5); a weights G_ff1 (sideslip) against G_ff2 (yaw rate). The full grid is in the CSV.".into()],
@@ -439,35 +466,32 @@ fn sections(ex: &Experiments, w: &mut Writer) -> Result<Vec<Section>, OutputErro
             vec![fuzzy_file],
         )?],
         html: String::new(),
-    });
+    })
+}
 
-    // ---- Fig. 8: with feed-forward.
+/// Fig. 8: the steady-state gains with the feed-forward yaw moment.
+fn fig8_section(
+    ex: &Experiments,
+    w: &mut Writer,
+    base: &[Chart],
+    gains_file: &str,
+) -> Result<Section, OutputError> {
     let mut fig8a = base[3].clone();
     fig8a.title = "Fig. 8 (a) Steady yaw-rate gain with feed-forward".into();
     let mut fig8b = base[4].clone();
     fig8b.title = "Fig. 8 (b) Steady sideslip gain with feed-forward".into();
     let weight = gains_col(&ex.gains, |r| r.control.map(|c| c.weight_a));
     let _ = weight;
-    out.push(Section {
+    Ok(Section {
         id: "fig8".into(),
         title: "Fig. 8 — steady-state gains with the feed-forward yaw moment".into(),
         paragraphs: vec!["The reference model (eqs. (14)–(16)): the 2-DOF model with M_z = G_ff·δ1, G_ff = a·G_ff1 + (1 − a)·G_ff2 with the fuzzy a at each speed.".into()],
         figures: vec![
-            w.line("fig08a", &fig8a, "Yaw-rate gain with and without feed-forward, and the neutral-steer reference.".into(), vec![gains_file.clone()])?,
-            w.line("fig08b", &fig8b, "Sideslip gain with and without feed-forward.".into(), vec![gains_file.clone()])?,
+            w.line("fig08a", &fig8a, "Yaw-rate gain with and without feed-forward, and the neutral-steer reference.".into(), vec![gains_file.to_string()])?,
+            w.line("fig08b", &fig8b, "Sideslip gain with and without feed-forward.".into(), vec![gains_file.to_string()])?,
         ],
         html: String::new(),
-    });
-
-    // ---- Fig. 11: the double lane change.
-    out.push(fig11_section(ex, w)?);
-    // ---- Figs. 12–13: wear.
-    out.push(wear_section(ex, w)?);
-    // ---- Beyond the paper.
-    out.push(beyond_section(ex, w)?);
-    // ---- Vehicle.
-    out.push(vehicle_section(&ex.vehicle));
-    Ok(out)
+    })
 }
 
 /// The settings where the E-drive wins a different set of E5 counts than by default, as text.

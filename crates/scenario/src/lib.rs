@@ -63,6 +63,7 @@
 
 pub mod faults;
 pub mod scenario;
+mod typed;
 
 pub use faults::{FaultEvent, FaultKind};
 pub use multiaxle_vehicle::FileError;
