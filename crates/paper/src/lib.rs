@@ -523,50 +523,73 @@ fn counts_moved(ex: &Experiments) -> String {
 }
 
 fn fig11_section(ex: &Experiments, w: &mut Writer) -> Result<Section, OutputError> {
-    let sc: &Scenario = &ex.dlc_scenario;
-    let mut figures = Vec::new();
-    let mut paragraphs = Vec::new();
-    let mut html = String::new();
+    let (mut figures, mut paragraphs, mut html) = (Vec::new(), Vec::new(), String::new());
     if let Some(d) = ex.dlc.iter().find(|d| d.default_driver) {
-        let te = w.file(
-            "data/fig11_timeseries_edrive.csv",
-            &timeseries_csv(&d.edrive.timeseries),
-        )?;
-        let tm = w.file(
-            "data/fig11_timeseries_mdrive.csv",
-            &timeseries_csv(&d.mdrive.timeseries),
-        )?;
-        let charts = fig11_charts(&[("E-drive", &d.edrive), ("M-drive", &d.mdrive)], sc);
-        let captions = [
-            "Forward speed: the M-drive follows the E-drive's speed trace (Fig. 11 (a)).",
-            "Yaw rate of both drives and the reference model's r_d (from the E-drive run).",
-            "Body sideslip angle β of both drives and the reference β_d.",
-            "Wheel torques of axle 1 and axle 8, left and right: the E-drive splits them to make the yaw moment; the M-drive drives every wheel with the same torque, so its four lines lie on top of each other (the last drawn, 8r, shows).",
-            "Path of the CG against the reference path and the lane edges (the path ± half the lane width, 1.75 m: the lane change moves the vehicle by one 3.5 m lane), y to the left.",
-        ];
-        let letters = ["a", "b", "c", "d", "e"];
-        for (i, mut c) in charts.into_iter().enumerate() {
-            c.title = format!("Fig. 11 {c_title}", c_title = c.title);
-            figures.push(w.line(
-                &format!("fig11{}", letters[i]),
-                &c,
-                captions[i].into(),
-                vec![te.clone(), tm.clone()],
-            )?);
-        }
-        let st = &sc.steering;
-        paragraphs.push(format!(
-            "{}: μ = 0.4, lane offset 3.5 m, the paper's speed procedure (pedal until 80 km/h, then held). Driver: the model-based optimal preview driver (linear-quadratic preview control after Sharp, Casanova & Symonds 2000 and Sharp & Valtetsiotis 2001; its gains come from the vehicle's own linear model at the current speed), with one set of human parameters for every vehicle, chosen on the uncontrolled vehicles' lane change on μ 0.8 before any E/M comparison — preview horizon {} s, reaction delay {} s, neuromuscular lag {} s, steering ratio {}. The M-drive run follows the E-drive run's speed trace so that both are compared at the same speed (the paper's Fig. 11 (a)). A run that spins (|β| > 0.5 rad) or leaves the course (more than 10 m from the path) stops there: that is a result, not an error.",
-            sc.description, experiments::driver_preview_s(sc), st.reaction_delay_s, st.neuromuscular_lag_s, st.steering_ratio
-        ));
-        paragraphs.push(format!(
-            "E-drive: {}. M-drive: {}.",
-            outcome_text(&d.edrive.summary.outcome),
-            outcome_text(&d.mdrive.summary.outcome)
-        ));
-        html.push_str(&fig11_replay(ex, d, w)?);
+        fig11_default_run(ex, d, w, &mut figures, &mut paragraphs, &mut html)?;
     }
-    // The numbers, every driver setting.
+    html.push_str(&fig11_numbers(ex, w)?);
+    Ok(Section {
+        id: "fig11".into(),
+        title: "Fig. 11 — double lane change, 80 km/h, μ 0.4".into(),
+        paragraphs,
+        figures,
+        html,
+    })
+}
+
+/// The default driver's lane change of Fig. 11: its time series, the five panels, the
+/// setting in words and the replay.
+fn fig11_default_run(
+    ex: &Experiments,
+    d: &experiments::DlcRun,
+    w: &mut Writer,
+    figures: &mut Vec<Figure>,
+    paragraphs: &mut Vec<String>,
+    html: &mut String,
+) -> Result<(), OutputError> {
+    let sc: &Scenario = &ex.dlc_scenario;
+    let te = w.file(
+        "data/fig11_timeseries_edrive.csv",
+        &timeseries_csv(&d.edrive.timeseries),
+    )?;
+    let tm = w.file(
+        "data/fig11_timeseries_mdrive.csv",
+        &timeseries_csv(&d.mdrive.timeseries),
+    )?;
+    let charts = fig11_charts(&[("E-drive", &d.edrive), ("M-drive", &d.mdrive)], sc);
+    let captions = [
+        "Forward speed: the M-drive follows the E-drive's speed trace (Fig. 11 (a)).",
+        "Yaw rate of both drives and the reference model's r_d (from the E-drive run).",
+        "Body sideslip angle β of both drives and the reference β_d.",
+        "Wheel torques of axle 1 and axle 8, left and right: the E-drive splits them to make the yaw moment; the M-drive drives every wheel with the same torque, so its four lines lie on top of each other (the last drawn, 8r, shows).",
+        "Path of the CG against the reference path and the lane edges (the path ± half the lane width, 1.75 m: the lane change moves the vehicle by one 3.5 m lane), y to the left.",
+    ];
+    let letters = ["a", "b", "c", "d", "e"];
+    for (i, mut c) in charts.into_iter().enumerate() {
+        c.title = format!("Fig. 11 {c_title}", c_title = c.title);
+        figures.push(w.line(
+            &format!("fig11{}", letters[i]),
+            &c,
+            captions[i].into(),
+            vec![te.clone(), tm.clone()],
+        )?);
+    }
+    let st = &sc.steering;
+    paragraphs.push(format!(
+        "{}: μ = 0.4, lane offset 3.5 m, the paper's speed procedure (pedal until 80 km/h, then held). Driver: the model-based optimal preview driver (linear-quadratic preview control after Sharp, Casanova & Symonds 2000 and Sharp & Valtetsiotis 2001; its gains come from the vehicle's own linear model at the current speed), with one set of human parameters for every vehicle, chosen on the uncontrolled vehicles' lane change on μ 0.8 before any E/M comparison — preview horizon {} s, reaction delay {} s, neuromuscular lag {} s, steering ratio {}. The M-drive run follows the E-drive run's speed trace so that both are compared at the same speed (the paper's Fig. 11 (a)). A run that spins (|β| > 0.5 rad) or leaves the course (more than 10 m from the path) stops there: that is a result, not an error.",
+        sc.description, experiments::driver_preview_s(sc), st.reaction_delay_s, st.neuromuscular_lag_s, st.steering_ratio
+    ));
+    paragraphs.push(format!(
+        "E-drive: {}. M-drive: {}.",
+        outcome_text(&d.edrive.summary.outcome),
+        outcome_text(&d.mdrive.summary.outcome)
+    ));
+    html.push_str(&fig11_replay(ex, d, w)?);
+    Ok(())
+}
+
+/// The numbers of every E5 driver and motor setting: the table, its CSV and the verdicts.
+fn fig11_numbers(ex: &Experiments, w: &mut Writer) -> Result<String, OutputError> {
     let mut rows = Vec::new();
     let mut sens_csv = String::from("setting,preview_time_s,motor_factor,driver_internal_model,default_driver,controller,outcome,max_yaw_rate_error_radps,rms_yaw_rate_error_radps,max_abs_sideslip_deg,max_lateral_error_m,rms_lateral_error_m,min_speed_kmh,edrive_better_on_every_count\n");
     for d in &ex.dlc {
@@ -635,6 +658,7 @@ fn fig11_section(ex: &Experiments, w: &mut Writer) -> Result<Section, OutputErro
             .collect();
         v.iter().any(|b| *b) && v.iter().any(|b| !*b)
     };
+    let mut html = String::new();
     let _ = write!(
         html,
         "<h3 id=\"fig11-numbers\">E-drive against M-drive, and what nobody published</h3>\
@@ -659,13 +683,7 @@ fn fig11_section(ex: &Experiments, w: &mut Writer) -> Result<Section, OutputErro
         ),
         f = esc(&sens_file),
     );
-    Ok(Section {
-        id: "fig11".into(),
-        title: "Fig. 11 — double lane change, 80 km/h, μ 0.4".into(),
-        paragraphs,
-        figures,
-        html,
-    })
+    Ok(html)
 }
 
 /// The animated replay of the Fig. 11 lane change (both drives) as its own page in `data/`,
@@ -795,8 +813,21 @@ fn wear_section(ex: &Experiments, w: &mut Writer) -> Result<Section, OutputError
 }
 
 fn beyond_section(ex: &Experiments, w: &mut Writer) -> Result<Section, OutputError> {
+    let mut html = iso7401_html(ex, w)?;
+    html.push_str(&sine_with_dwell_html(ex, w)?);
+    html.push_str(&wear_comparison_html(ex, w)?);
+    Ok(Section {
+        id: "beyond".into(),
+        title: "Beyond the paper: standard test metrics".into(),
+        paragraphs: Vec::new(),
+        figures: Vec::new(),
+        html,
+    })
+}
+
+/// The ISO 7401 step-steer metrics of every step steer: table and CSV.
+fn iso7401_html(ex: &Experiments, w: &mut Writer) -> Result<String, OutputError> {
     let mut html = String::new();
-    // ISO 7401 metrics.
     let mut rows = Vec::new();
     let mut csv = String::from("case,controller,outcome,response_time_s,peak_response_time_s,overshoot_pct,steady_yaw_gain_per_s\n");
     for c in &ex.steps {
@@ -852,7 +883,12 @@ fn beyond_section(ex: &Experiments, w: &mut Writer) -> Result<Section, OutputErr
         table(&["case", "drive", "outcome", "response time [s]", "peak response time [s]", "overshoot [%]", "steady r/δ1 [1/s]"], &rows),
         f = esc(&f)
     );
-    // Sine with dwell.
+    Ok(html)
+}
+
+/// The sine with dwell's FMVSS 126 yaw-stability ratios: table and CSV.
+fn sine_with_dwell_html(ex: &Experiments, w: &mut Writer) -> Result<String, OutputError> {
+    let mut html = String::new();
     let mut rows = Vec::new();
     let mut csv = String::from("controller,outcome,peak_yaw_rate_radps,ratio_at_1_00_s,ratio_at_1_75_s,passes_fmvss126_yaw_stability\n");
     for (label, r) in [("E-drive", &ex.sine.0), ("M-drive", &ex.sine.1)] {
@@ -902,7 +938,12 @@ fn beyond_section(ex: &Experiments, w: &mut Writer) -> Result<Section, OutputErr
         table(&["drive", "outcome", "peak yaw rate [rad/s]", "ratio at 1.00 s", "ratio at 1.75 s", "within the limits"], &rows),
         f = esc(&f)
     );
-    // Wear per axle, both wheels, with the index.
+    Ok(html)
+}
+
+/// The E-drive's outer-tire wear against the M-drive's, per axle: the CSV and its note.
+fn wear_comparison_html(ex: &Experiments, w: &mut Writer) -> Result<String, OutputError> {
+    let mut html = String::new();
     let mut csv = String::from("case,axle,edrive_outer_friction_work_j,mdrive_outer_friction_work_j,edrive_over_mdrive,edrive_outer_wear_index,mdrive_outer_wear_index\n");
     for c in &ex.steps {
         let (we, wm) = (claims::outer_work(&c.edrive), claims::outer_work(&c.mdrive));
@@ -930,13 +971,7 @@ fn beyond_section(ex: &Experiments, w: &mut Writer) -> Result<Section, OutputErr
         "<h3 id=\"wear-comparison\">E-drive against M-drive tire wear, per axle</h3><p>The table under Figs. 12–13 gives the outer-tire friction work per axle for every case; the CSV <a href=\"{f}\"><code>{f}</code></a> adds the wear index of eq. (32) (belted tire, n = 1.88, P the mean load over the run).</p>",
         f = esc(&f)
     );
-    Ok(Section {
-        id: "beyond".into(),
-        title: "Beyond the paper: standard test metrics".into(),
-        paragraphs: Vec::new(),
-        figures: Vec::new(),
-        html,
-    })
+    Ok(html)
 }
 
 fn vehicle_section(v: &Vehicle) -> Section {
@@ -1001,6 +1036,37 @@ fn vehicle_section(v: &Vehicle) -> Section {
         ],
     ];
     let _ = write!(html, "{}", table(&["quantity", "value", "source"], &rows));
+    html.push_str(&axles_table(v));
+    if let Some(m) = v.motor(0) {
+        let _ = write!(
+            html,
+            "<p>In-wheel motor: peak torque {} N·m, peak power {} kW, max {} rpm, hub reducer {}:1 at {} efficiency, torque time constant {} s.</p>",
+            m.peak_torque_nm, m.peak_power_kw, m.max_speed_rpm, m.reducer_ratio, m.reducer_efficiency, m.time_constant_s
+        );
+    }
+    if let Some(b) = BUILTINS.iter().find(|b| b.name == v.name()) {
+        let _ = write!(
+            html,
+            "<details><summary>The vehicle file <code>vehicles/{}.toml</code>, with the comment that explains each number</summary><pre>{}</pre></details>",
+            esc(b.name),
+            esc(b.source)
+        );
+    }
+    Section {
+        id: "vehicle".into(),
+        title: "The vehicle and where its numbers come from".into(),
+        paragraphs: vec![
+            format!("{}: {}.", v.name(), v.spec.description),
+            "The paper publishes no parameter table. The default vehicle file gives representative values for a heavy 16×16 special chassis (48 t, 3.4 m wide, 80 km/h); two of them — the CG position (0.70 m behind the centroid of the axles) and the tires' load sensitivity of cornering stiffness (exponent 0.3) — were calibrated openly so that the linear model shows the paper's Fig. 2 oversteer and Fig. 5 crossover near 33 km/h. Every other number is engineering judgement, explained by the comment beside it in the file (below). E1 and E2 therefore check that calibration; E3 follows from the paper's fuzzy rules; E4–E6 are predictions of the model.".into(),
+        ],
+        figures: Vec::new(),
+        html,
+    }
+}
+
+/// The vehicle's axles, one row each.
+fn axles_table(v: &Vehicle) -> String {
+    let mut html = String::new();
     let mut axles = Vec::new();
     for (i, a) in v.axles.iter().enumerate() {
         axles.push(vec![
@@ -1035,31 +1101,7 @@ fn vehicle_section(v: &Vehicle) -> Section {
             &axles
         )
     );
-    if let Some(m) = v.motor(0) {
-        let _ = write!(
-            html,
-            "<p>In-wheel motor: peak torque {} N·m, peak power {} kW, max {} rpm, hub reducer {}:1 at {} efficiency, torque time constant {} s.</p>",
-            m.peak_torque_nm, m.peak_power_kw, m.max_speed_rpm, m.reducer_ratio, m.reducer_efficiency, m.time_constant_s
-        );
-    }
-    if let Some(b) = BUILTINS.iter().find(|b| b.name == v.name()) {
-        let _ = write!(
-            html,
-            "<details><summary>The vehicle file <code>vehicles/{}.toml</code>, with the comment that explains each number</summary><pre>{}</pre></details>",
-            esc(b.name),
-            esc(b.source)
-        );
-    }
-    Section {
-        id: "vehicle".into(),
-        title: "The vehicle and where its numbers come from".into(),
-        paragraphs: vec![
-            format!("{}: {}.", v.name(), v.spec.description),
-            "The paper publishes no parameter table. The default vehicle file gives representative values for a heavy 16×16 special chassis (48 t, 3.4 m wide, 80 km/h); two of them — the CG position (0.70 m behind the centroid of the axles) and the tires' load sensitivity of cornering stiffness (exponent 0.3) — were calibrated openly so that the linear model shows the paper's Fig. 2 oversteer and Fig. 5 crossover near 33 km/h. Every other number is engineering judgement, explained by the comment beside it in the file (below). E1 and E2 therefore check that calibration; E3 follows from the paper's fuzzy rules; E4–E6 are predictions of the model.".into(),
-        ],
-        figures: Vec::new(),
-        html,
-    }
+    html
 }
 
 /// The report's expected files (relative), for tests and users.
