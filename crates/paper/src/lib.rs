@@ -1,9 +1,10 @@
-//! The paper report (SPEC §9): every experiment E1–E6 on a vehicle, a self-contained
-//! `report.html` (claims table first, then the figures in the paper's order), `claims.json`
-//! and the CSV behind every figure in `data/`.
-//!
-//! [`build`] runs the experiments ([`experiments`]), judges the claims ([`claims`]) and
-//! writes the files atomically; the page itself is assembled in [`html`].
+//! The paper's experiments and claims (SPEC §9), apart from rendering: every experiment
+//! E1–E6 on a vehicle ([`run_experiments`] giving [`Experiments`], the runs shared out to
+//! every core), the allocation and fault study beyond the paper ([`allocation`]), the claims
+//! judged against the paper's text ([`claims`], [`Claim`]), and [`build`], which writes a
+//! self-contained `report.html` (claims table first, then the figures in the paper's
+//! order, assembled in [`html`]), `claims.json` and the CSV behind every figure in `data/`,
+//! atomically. Charts and tables come from `multiaxle-report`.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 

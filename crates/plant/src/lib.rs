@@ -1,4 +1,4 @@
-//! The nonlinear N-axle plant (SPEC §6, issue 3 items 2–5): a rigid sprung body in six DOF,
+//! The nonlinear N-axle plant (SPEC §6): a rigid sprung body in six DOF,
 //! per wheel a suspension-travel DOF and a spin DOF (6 + 2N + 2N DOF), plus tire relaxation,
 //! motor-lag and steering-lag states; in-wheel motors with hub reducers; a flat road with a
 //! friction map (the road itself, [`multiaxle_world::Road`], is the world crate's). ISO 8855 axes throughout (x forward, y left, z up).

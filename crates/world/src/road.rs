@@ -1,4 +1,4 @@
-//! The road (SPEC §6): flat, with a friction map μ(x, y) in the world frame (issue 3 item 2).
+//! The road (SPEC §6): flat, with a friction map μ(x, y) in the world frame.
 
 /// A rectangle of its own friction, axis-aligned in the world frame \[m\].
 #[derive(Clone, Copy, Debug, PartialEq)]
