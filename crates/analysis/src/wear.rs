@@ -20,7 +20,7 @@
 
 use std::io::{self, Write};
 
-pub use multiaxle_world::path::Side;
+use multiaxle_world::Side;
 
 /// Coefficients of the wear index (32). Defaults (SPEC §8): C0 = 0, ε = b_x = b_y = 1,
 /// S0 = S (the run's own distance, so S0/S = 1), n = 1.88 (belted tire; 1.76 for bias).
