@@ -35,7 +35,8 @@ impl Scenario {
             road,
             speed: SpeedSpec::PedalHold(HoldRule::default()),
             speed_gains: SpeedGains::default(),
-            speed_feedforward: true,
+            // A file without a `[speed]` table gets the table's derived default: off.
+            speed_feedforward: false,
             steering_law: SteeringLaw::default(),
             steering: SteeringParams::default(),
             optimal: OptimalPreviewParams::default(),
