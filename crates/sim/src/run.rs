@@ -20,6 +20,7 @@ use multiaxle_vehicle::Vehicle;
 use serde::Serialize;
 
 use crate::assemble::{controller_params, AssembleError};
+use crate::record::{MetricSamples, Recorder};
 pub use crate::signals::columns;
 use crate::simulation::{Simulation, Status};
 
@@ -286,13 +287,14 @@ pub struct Summary {
     pub total_friction_work_j: f64,
 }
 
-/// Everything a run produced.
+/// Everything a run produced; `T` is its [`Recorder`], the time series by default.
 #[derive(Clone, Debug)]
-pub struct RunResult {
+pub struct RunResult<T = TimeSeries> {
     /// The numbers.
     pub summary: Summary,
-    /// The recorded signals.
-    pub timeseries: TimeSeries,
+    /// What the recorder kept of the recorded instants: the time series by default, nothing
+    /// (`()`) for a summary-only run.
+    pub timeseries: T,
     /// Per-wheel tire wear, 1L, 1R, 2L, …
     pub wear: Vec<WearReport>,
 }
@@ -353,7 +355,23 @@ pub fn run_with_params(
     options: &RunOptions,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, RunError> {
-    let mut sim = Simulation::with_params(scenario, vehicle, params, controller, options)?;
+    let ts = TimeSeries::default();
+    run_recorded(scenario, vehicle, params, controller, options, ts, progress)
+}
+
+/// [`run_with_params`] with the recorder given: `()` for a run that needs only the summary
+/// and the wear (a sweep, a benchmark), or the caller's own [`Recorder`].
+pub fn run_recorded<R: Recorder>(
+    scenario: &Scenario,
+    vehicle: &Vehicle,
+    params: &ControllerParams,
+    controller: ControllerKind,
+    options: &RunOptions,
+    recorder: R,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunResult<R>, RunError> {
+    let mut sim =
+        Simulation::with_recorder(scenario, vehicle, params, controller, options, recorder)?;
     let mut next_report = 0.0;
     while sim.status() == &Status::Running {
         let done = sim.progress();
@@ -367,7 +385,8 @@ pub fn run_with_params(
     Ok(sim.finish())
 }
 
-/// The summary of a recorded run (a query over its time series and wear).
+/// The summary of a run: a query over its metric samples (every controller period, see
+/// [`MetricSamples`]) and its wear.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn summarize(
     scenario: &Scenario,
@@ -376,27 +395,26 @@ pub(crate) fn summarize(
     params: &ControllerParams,
     outcome: Outcome,
     simulated_s: f64,
-    ts: &TimeSeries,
+    samples: &MetricSamples,
     wear: &[WearReport],
     driver: &multiaxle_scenario::Driver,
 ) -> Summary {
-    let col = |name: &str| ts.column(name).unwrap_or_default();
+    let m = samples;
     let (t, r, r_ref, beta, beta_ref, u, ay, lat, delta) = (
-        col("t_s"),
-        col("yaw_rate_radps"),
-        col("yaw_rate_ref_radps"),
-        col("beta_rad"),
-        col("beta_ref_rad"),
-        col("u_mps"),
-        col("ay_mps2"),
-        col("lateral_error_m"),
-        col("delta1_rad"),
+        &m.t_s,
+        &m.yaw_rate_radps,
+        &m.yaw_rate_ref_radps,
+        &m.beta_rad,
+        &m.beta_ref_rad,
+        &m.u_mps,
+        &m.ay_mps2,
+        &m.lateral_error_m,
+        &m.delta1_rad,
     );
     // Sideslip is judged only where it means something (see [`judges_sideslip`]).
-    let v = col("v_mps");
     let moving: Vec<bool> = u
         .iter()
-        .zip(&v)
+        .zip(&m.v_mps)
         .map(|(&u, &v)| judges_sideslip(u, v))
         .collect();
     let keep = |x: &[f64]| -> Vec<f64> {
@@ -405,13 +423,13 @@ pub(crate) fn summarize(
             .filter_map(|(&x, &m)| m.then_some(x))
             .collect()
     };
-    let (beta, beta_ref) = (keep(&beta), keep(&beta_ref));
+    let (beta, beta_ref) = (keep(beta), keep(beta_ref));
     let has_path = scenario.is_closed_loop_steering();
-    let yaw_err = error_stats(&r, &r_ref);
+    let yaw_err = error_stats(r, r_ref);
     let beta_err = error_stats(&beta, &beta_ref);
     let cones_hit = match &scenario.maneuver {
         Maneuver::Iso3888 { body, .. } => {
-            let (x, y, psi) = (col("x_m"), col("y_m"), col("psi_rad"));
+            let (x, y, psi) = (&m.x_m, &m.y_m, &m.psi_rad);
             let poses: Vec<Pose> = (0..x.len().min(y.len()).min(psi.len()))
                 .map(|i| Pose {
                     x_m: x[i],
@@ -438,12 +456,12 @@ pub(crate) fn summarize(
     // it enters its held angle for good.
     let completion = match (&scenario.maneuver, &program) {
         (Maneuver::StepSteer { .. }, Some(p)) => Some(p.completion_time_s().unwrap_or(0.0)),
-        (Maneuver::OpenLoopSteer { .. }, Some(_)) => held_from_s(&t, &delta),
+        (Maneuver::OpenLoopSteer { .. }, Some(_)) => held_from_s(t, delta),
         _ => None,
     };
     let step_response = completion.and_then(|c| {
         let steady_from = c + 0.6 * (scenario.duration_s - c);
-        iso7401_step(&t, &delta, &r, steady_from)
+        iso7401_step(t, delta, r, steady_from)
             .ok()
             .map(|m| StepSummary {
                 response_time_s: m.response_time_s,
@@ -455,7 +473,7 @@ pub(crate) fn summarize(
     let sine_with_dwell = match (&scenario.maneuver, &program) {
         (Maneuver::SineWithDwell { .. }, Some(p)) => p
             .completion_time_s()
-            .and_then(|c| fmvss126_yaw_ratios(&t, &delta, &r, c).ok())
+            .and_then(|c| fmvss126_yaw_ratios(t, delta, r, c).ok())
             .map(|y| SineSummary {
                 peak_yaw_rate_radps: y.peak_yaw_rate_radps,
                 ratio_at_1_00_s: y.ratio_at_1_00_s,
@@ -476,12 +494,12 @@ pub(crate) fn summarize(
         max_abs_sideslip_rad: max_abs(&beta),
         max_sideslip_error_rad: beta_err.max_abs,
         rms_sideslip_error_rad: beta_err.rms,
-        max_lateral_error_m: has_path.then(|| max_abs(&lat)),
-        rms_lateral_error_m: has_path.then(|| rms(&lat)),
+        max_lateral_error_m: has_path.then(|| max_abs(lat)),
+        rms_lateral_error_m: has_path.then(|| rms(lat)),
         cones_hit,
         min_speed_mps: u.iter().copied().fold(f64::INFINITY, f64::min),
         max_speed_mps: u.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        peak_lateral_accel_mps2: max_abs(&ay),
+        peak_lateral_accel_mps2: max_abs(ay),
         step_response,
         sine_with_dwell,
         total_friction_work_j: wear.iter().map(|w| w.friction_work_j).sum(),

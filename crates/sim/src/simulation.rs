@@ -13,8 +13,9 @@
 //!    plant's outputs, which describe the current instant, not the start of the last step);
 //! 2. at the controller's own sample time, the controller (E-drive or M-drive) turns the
 //!    measurements into wheel torques, held between samples (zero-order hold, as an ECU);
-//! 3. every `output_interval_s` a row of the time series is recorded; at every tick the state
-//!    is checked (numerical failure, spin, leaving the course);
+//! 3. every `output_interval_s` the instant goes to the recorder (a row of the time series by
+//!    default), and every controller period to the metric samples of the summary; at every
+//!    tick the state is checked (numerical failure, spin, leaving the course);
 //! 4. the plant steps; the tire-wear integrals are fed from its per-wheel outputs.
 //!
 //! Between calls the simulation rests at a controller tick with step 1 done, so that
@@ -35,12 +36,13 @@ use multiaxle_tire::TireModel;
 use multiaxle_vehicle::Vehicle;
 
 use crate::assemble::{controller_params, AssembleError};
+use crate::record::{MetricSamples, Recorder};
 use crate::run::{
     implausible_state, judges_sideslip, summarize, ControllerKind, FailureKind, Outcome, RunError,
     RunOptions, RunResult, TimeSeries, COURSE_LIMIT_M, DRIVER_SAMPLE_S, MIN_PLANT_STEP_S,
     SPIN_SIDESLIP_RAD,
 };
-use crate::signals::{columns, ControlSignals, Signals};
+use crate::signals::{ControlSignals, Signals};
 
 /// Where a simulation stands.
 #[derive(Clone, Debug, PartialEq)]
@@ -101,9 +103,10 @@ struct Rates {
     steps: usize,
 }
 
-/// The closed loop of one run (see the module doc).
+/// The closed loop of one run (see the module doc); `R` receives the recorded instants (the
+/// time series by default, `()` for none).
 #[derive(Clone, Debug)]
-pub struct Simulation {
+pub struct Simulation<R = TimeSeries> {
     scenario: Scenario,
     vehicle_name: String,
     rated_load_n: f64,
@@ -124,7 +127,9 @@ pub struct Simulation {
     torques: WheelTorques,
     control: ControlSignals,
     inputs: PlantInputs,
-    series: TimeSeries,
+    recorder: R,
+    /// What the summary is computed from, every controller period.
+    metrics: MetricSamples,
     wear: VehicleWear,
     wear_samples: Vec<WearSample>,
     status: Status,
@@ -160,6 +165,27 @@ impl Simulation {
         params: &ControllerParams,
         controller: ControllerKind,
         options: &RunOptions,
+    ) -> Result<Self, RunError> {
+        let ts = TimeSeries::default();
+        Simulation::with_recorder(scenario, vehicle, params, controller, options, ts)
+    }
+
+    /// The time series recorded so far.
+    pub fn timeseries(&self) -> &TimeSeries {
+        &self.recorder
+    }
+}
+
+impl<R: Recorder> Simulation<R> {
+    /// [`Simulation::with_params`] with the recorder given: `()` to keep only the summary and
+    /// the wear, or the caller's own [`Recorder`].
+    pub fn with_recorder(
+        scenario: &Scenario,
+        vehicle: &Vehicle,
+        params: &ControllerParams,
+        controller: ControllerKind,
+        options: &RunOptions,
+        mut recorder: R,
     ) -> Result<Self, RunError> {
         let (drive, observer) = drive_controllers(params, controller)?;
         check_sizes(scenario)?;
@@ -203,11 +229,15 @@ impl Simulation {
                 steer_rad: 0.0,
                 wheel_torque_nm: vec![0.0; n_wheels],
             },
-            series: TimeSeries {
-                columns: columns(n_wheels),
-                rows: Vec::with_capacity(
-                    (rates.steps / rates.output).min(multiaxle_scenario::MAX_OUTPUT_ROWS) + 2,
-                ),
+            recorder: {
+                let rows = (rates.steps / rates.output).min(multiaxle_scenario::MAX_OUTPUT_ROWS);
+                recorder.begin(n_wheels, rows + 2);
+                recorder
+            },
+            metrics: {
+                let mut m = MetricSamples::default();
+                m.begin(n_wheels, rates.steps / rates.controller + 2);
+                m
             },
             wear: VehicleWear::new(vehicle.axles.len()),
             wear_samples: vec![WearSample::default(); n_wheels],
@@ -309,17 +339,13 @@ impl Simulation {
 
     /// The signals of the current instant (the controller's as of its last sample).
     pub fn signals(&self) -> Signals<'_> {
-        let o = self.plant.outputs();
-        Signals {
-            t_s: self.time_s(),
-            body: &o.body,
-            wheels: &o.wheels,
-            delta1_command_rad: self.steer_command(),
-            delta1_delivered_rad: self.plant.state().steer_rad,
-            control: self.control,
-            lateral_error_m: self.driver_out.lateral_error_m,
-            drive_force_demand_n: self.driver_out.drive_force_n,
-        }
+        signals_of(
+            self.time_s(),
+            &self.plant,
+            self.steer_command(),
+            self.control,
+            &self.driver_out,
+        )
     }
 
     /// The wheel torques commanded for the last period \[N·m\].
@@ -332,9 +358,15 @@ impl Simulation {
         &self.plant
     }
 
-    /// The time series recorded so far.
-    pub fn timeseries(&self) -> &TimeSeries {
-        &self.series
+    /// The recorder, with what it has kept so far.
+    pub fn recorder(&self) -> &R {
+        &self.recorder
+    }
+
+    /// The metric samples taken so far (every controller period), from which
+    /// [`Simulation::finish`] computes the summary.
+    pub fn metric_samples(&self) -> &MetricSamples {
+        &self.metrics
     }
 
     /// Which drive controls the wheels.
@@ -345,7 +377,7 @@ impl Simulation {
     /// Ends the run and computes its summary and tire wear. A run that has not ended is
     /// stopped where it stands: the current instant is recorded (with the built-in
     /// controller's sample there) and the outcome is [`Outcome::Stopped`].
-    pub fn finish(mut self) -> RunResult {
+    pub fn finish(mut self) -> RunResult<R> {
         let outcome = match &self.status {
             Status::Ended(o) => o.clone(),
             Status::Running => {
@@ -369,13 +401,13 @@ impl Simulation {
             &self.params,
             outcome,
             self.simulated_s,
-            &self.series,
+            &self.metrics,
             &wear,
             &self.driver,
         );
         RunResult {
             summary,
-            timeseries: self.series,
+            timeseries: self.recorder,
             wear,
         }
     }
@@ -506,13 +538,27 @@ impl Simulation {
         );
     }
 
-    /// Records the current tick if due and checks its state; `false` if the run ended.
+    /// Records the current tick where due (to the recorder every output interval, to the
+    /// metric samples every controller period) and checks its state; `false` if the run
+    /// ended.
     fn record_and_check(&mut self) -> bool {
         let t = self.time_s();
-        if self.tick % self.rates.output == 0 {
-            let mut row = Vec::with_capacity(self.series.columns.len());
-            self.signals().write_row(&mut row);
-            self.series.rows.push(row);
+        let output_due = self.tick % self.rates.output == 0;
+        let metric_due = self.tick % self.rates.controller == 0;
+        if output_due || metric_due {
+            let s = signals_of(
+                t,
+                &self.plant,
+                self.steer_command(),
+                self.control,
+                &self.driver_out,
+            );
+            if output_due {
+                self.recorder.record(&s);
+            }
+            if metric_due {
+                self.metrics.record(&s);
+            }
         }
         self.simulated_s = t;
         match self.failure(t) {
@@ -586,6 +632,28 @@ impl Simulation {
         }
         self.wear.add(self.rates.dt, &self.wear_samples);
         true
+    }
+}
+
+/// The signals of the instant at scenario time `t` \[s\], borrowed from the parts of a
+/// simulation (so that its recorder can be borrowed mutably beside them).
+fn signals_of<'a>(
+    t: f64,
+    plant: &'a Plant,
+    steer_command_rad: f64,
+    control: ControlSignals,
+    driver_out: &DriverOutput,
+) -> Signals<'a> {
+    let o = plant.outputs();
+    Signals {
+        t_s: t,
+        body: &o.body,
+        wheels: &o.wheels,
+        delta1_command_rad: steer_command_rad,
+        delta1_delivered_rad: plant.state().steer_rad,
+        control,
+        lateral_error_m: driver_out.lateral_error_m,
+        drive_force_demand_n: driver_out.drive_force_n,
     }
 }
 
