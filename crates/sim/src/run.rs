@@ -124,18 +124,128 @@ pub enum RunError {
     /// The plant rejected its parameters.
     #[error("plant: {0}")]
     Plant(#[from] multiaxle_plant::PlantError),
-    /// The plant step does not divide the sample periods of driver and controller.
+    /// The plant step is too small, too coarse for the vehicle, or does not divide the sample
+    /// periods of driver and controller.
     #[error("plant step: {0}")]
-    PlantStep(String),
+    PlantStep(#[from] PlantStepError),
     /// The driver could not be built for this vehicle and scenario.
     #[error("driver: {0}")]
-    Driver(String),
+    Driver(#[from] DriverSetupError),
     /// The run would exceed a size limit (duration, recorded rows).
     #[error("limit: {0}")]
-    Limit(String),
+    Limit(#[from] LimitError),
     /// A scenario fault event does not fit the vehicle.
     #[error("fault: {0}")]
-    Fault(String),
+    Fault(#[from] FaultError),
+}
+
+/// A plant step the run cannot use.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PlantStepError {
+    /// Below [`MIN_PLANT_STEP_S`] (or not finite).
+    #[error("{step_s} s is below the smallest plant step {MIN_PLANT_STEP_S} s")]
+    TooSmall {
+        /// The step asked for \[s\].
+        step_s: f64,
+    },
+    /// |λ|·h of the vehicle's fastest mode above [`multiaxle_vehicle::MAX_RATE_TIMES_STEP`]:
+    /// the explicit integration would be unstable or inaccurate (SPEC §7).
+    #[error(
+        "{step_s} s is too coarse for vehicle `{vehicle}`: its {mode} has |λ| = \
+         {rate_per_s:.0} rad/s and |λ|·h = {rate_times_step:.2} > {}",
+        multiaxle_vehicle::MAX_RATE_TIMES_STEP
+    )]
+    TooCoarse {
+        /// The step \[s\].
+        step_s: f64,
+        /// Vehicle name.
+        vehicle: String,
+        /// The fastest mode, in words.
+        mode: String,
+        /// Its largest |λ| \[rad/s\].
+        rate_per_s: f64,
+        /// |λ|·h \[–\].
+        rate_times_step: f64,
+    },
+    /// Not a whole fraction of a sample period.
+    #[error("{step_s} s does not divide the {what} {period_s} s")]
+    NotADivisor {
+        /// The step \[s\].
+        step_s: f64,
+        /// Which period: "controller sample time" or "driver sample time".
+        what: &'static str,
+        /// The period \[s\].
+        period_s: f64,
+    },
+}
+
+/// Why the scenario's driver could not be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum DriverSetupError {
+    /// The E-drive's feed-forward gain, which the driver's model of the vehicle includes, is
+    /// not finite somewhere in the driver's speed range.
+    #[error(
+        "the E-drive's feed-forward gain G_ff is not finite at some speed up to \
+         70 m/s, so no driver model of the controlled vehicle can be made"
+    )]
+    FeedForward,
+    /// The scenario's driver parameters do not fit the vehicle.
+    #[error("{0}")]
+    Scenario(#[source] multiaxle_scenario::DriverError),
+    /// The speed trace of [`RunOptions::speed_trace`] is not a table.
+    #[error("speed trace: {0}")]
+    SpeedTrace(#[source] multiaxle_scenario::table::TableError),
+    /// The trace-following speed controller could not be built.
+    #[error("{0}")]
+    SpeedController(#[source] multiaxle_scenario::DriverError),
+}
+
+/// A run that would exceed a size limit (issue 17: sizes are bounded before any work).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum LimitError {
+    /// The duration is not in (0, [`multiaxle_scenario::MAX_DURATION_S`]].
+    #[error("scenario `{scenario}`: duration_s = {duration_s} s; it must be in (0, {max_s}] s")]
+    Duration {
+        /// Scenario name.
+        scenario: String,
+        /// Its duration \[s\].
+        duration_s: f64,
+        /// The limit \[s\].
+        max_s: f64,
+    },
+    /// The output interval would record more than [`multiaxle_scenario::MAX_OUTPUT_ROWS`].
+    #[error(
+        "scenario `{scenario}`: output_interval_s = {interval_s} s gives more than {max_rows} rows"
+    )]
+    OutputRows {
+        /// Scenario name.
+        scenario: String,
+        /// Its output interval \[s\].
+        interval_s: f64,
+        /// The limit \[–\].
+        max_rows: usize,
+    },
+}
+
+/// A scenario fault event that does not fit the vehicle.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FaultError {
+    /// The event names a wheel the vehicle does not have.
+    #[error(
+        "{file}: faults[{index}].wheel is wheel {} of a vehicle with {wheels} wheels ({} axles)",
+        crate::signals::wheel_label(*.wheel),
+        .wheels / 2
+    )]
+    NoSuchWheel {
+        /// The scenario file.
+        file: String,
+        /// Index of the event in `faults`.
+        index: usize,
+        /// The wheel index named (0 = 1L).
+        wheel: usize,
+        /// Wheels of the vehicle.
+        wheels: usize,
+    },
 }
 
 /// How a run ended.

@@ -38,9 +38,9 @@ use multiaxle_vehicle::Vehicle;
 use crate::assemble::{controller_params, AssembleError};
 use crate::record::{MetricSamples, Recorder};
 use crate::run::{
-    implausible_state, judges_sideslip, summarize, ControllerKind, FailureKind, Outcome, RunError,
-    RunOptions, RunResult, TimeSeries, COURSE_LIMIT_M, DRIVER_SAMPLE_S, MIN_PLANT_STEP_S,
-    SPIN_SIDESLIP_RAD,
+    implausible_state, judges_sideslip, summarize, ControllerKind, DriverSetupError, FailureKind,
+    FaultError, LimitError, Outcome, PlantStepError, RunError, RunOptions, RunResult, TimeSeries,
+    COURSE_LIMIT_M, DRIVER_SAMPLE_S, MIN_PLANT_STEP_S, SPIN_SIDESLIP_RAD,
 };
 use crate::signals::{ControlSignals, Signals};
 
@@ -714,12 +714,13 @@ fn drive_controllers(
 fn check_faults(scenario: &Scenario, wheels: usize) -> Result<Vec<FaultEvent>, RunError> {
     for (i, e) in scenario.faults.iter().enumerate() {
         if e.wheel >= wheels {
-            return Err(RunError::Fault(format!(
-                "{}: faults[{i}].wheel is wheel {} of a vehicle with {wheels} wheels ({} axles)",
-                scenario.file,
-                crate::signals::wheel_label(e.wheel),
-                wheels / 2
-            )));
+            return Err(FaultError::NoSuchWheel {
+                file: scenario.file.clone(),
+                index: i,
+                wheel: e.wheel,
+                wheels,
+            }
+            .into());
         }
     }
     let mut faults = scenario.faults.clone();
@@ -732,19 +733,21 @@ fn check_faults(scenario: &Scenario, wheels: usize) -> Result<Vec<FaultEvent>, R
 fn check_sizes(scenario: &Scenario) -> Result<(), RunError> {
     let duration = scenario.duration_s;
     if !(duration.is_finite() && duration > 0.0 && duration <= multiaxle_scenario::MAX_DURATION_S) {
-        return Err(RunError::Limit(format!(
-            "scenario `{}`: duration_s = {duration} s; it must be in (0, {}] s",
-            scenario.name,
-            multiaxle_scenario::MAX_DURATION_S
-        )));
+        return Err(LimitError::Duration {
+            scenario: scenario.name.clone(),
+            duration_s: duration,
+            max_s: multiaxle_scenario::MAX_DURATION_S,
+        }
+        .into());
     }
     let interval = scenario.output_interval_s;
     if !(interval > 0.0 && duration / interval <= multiaxle_scenario::MAX_OUTPUT_ROWS as f64) {
-        return Err(RunError::Limit(format!(
-            "scenario `{}`: output_interval_s = {interval} s gives more than {} rows",
-            scenario.name,
-            multiaxle_scenario::MAX_OUTPUT_ROWS
-        )));
+        return Err(LimitError::OutputRows {
+            scenario: scenario.name.clone(),
+            interval_s: interval,
+            max_rows: multiaxle_scenario::MAX_OUTPUT_ROWS,
+        }
+        .into());
     }
     Ok(())
 }
@@ -754,9 +757,7 @@ fn plant_params(vehicle: &Vehicle, options: &RunOptions) -> Result<PlantParams, 
     let mut params = PlantParams::from_vehicle(vehicle);
     if let Some(h) = options.plant_step_s {
         if !(h.is_finite() && h >= MIN_PLANT_STEP_S) {
-            return Err(RunError::PlantStep(format!(
-                "{h} s is below the smallest plant step {MIN_PLANT_STEP_S} s"
-            )));
+            return Err(PlantStepError::TooSmall { step_s: h }.into());
         }
         params.integration.step_s = h;
     }
@@ -764,14 +765,14 @@ fn plant_params(vehicle: &Vehicle, options: &RunOptions) -> Result<PlantParams, 
     let fastest = vehicle.fastest_mode();
     let ratio = fastest.rate_per_s * h;
     if ratio.is_nan() || ratio > multiaxle_vehicle::MAX_RATE_TIMES_STEP {
-        return Err(RunError::PlantStep(format!(
-            "{h} s is too coarse for vehicle `{}`: its {} has |λ| = {:.0} rad/s and |λ|·h = {:.2} > {}",
-            vehicle.name(),
-            fastest.mode,
-            fastest.rate_per_s,
-            ratio,
-            multiaxle_vehicle::MAX_RATE_TIMES_STEP
-        )));
+        return Err(PlantStepError::TooCoarse {
+            step_s: h,
+            vehicle: vehicle.name().to_string(),
+            mode: fastest.mode,
+            rate_per_s: fastest.rate_per_s,
+            rate_times_step: ratio,
+        }
+        .into());
     }
     Ok(params)
 }
@@ -785,9 +786,12 @@ fn rates(scenario: &Scenario, params: &ControllerParams, dt: f64) -> Result<Rate
         ("driver sample time", DRIVER_SAMPLE_S, driver),
     ] {
         if (every as f64 * dt - period).abs() > 1e-9 * period {
-            return Err(RunError::PlantStep(format!(
-                "{dt} s does not divide the {what} {period} s"
-            )));
+            return Err(PlantStepError::NotADivisor {
+                step_s: dt,
+                what,
+                period_s: period,
+            }
+            .into());
         }
     }
     Ok(Rates {
@@ -808,13 +812,9 @@ fn build_driver(
     dt: f64,
 ) -> Result<Driver, RunError> {
     let yaw_feedforward = match drive {
-        DriveController::EDrive(c) => Some(yaw_feedforward(c).ok_or_else(|| {
-            RunError::Driver(
-                "the E-drive's feed-forward gain G_ff is not finite at some speed up to \
-                 70 m/s, so no driver model of the controlled vehicle can be made"
-                    .into(),
-            )
-        })?),
+        DriveController::EDrive(c) => {
+            Some(yaw_feedforward(c).ok_or(DriverSetupError::FeedForward)?)
+        }
         DriveController::MDrive(_) => None,
     };
     let u0 = scenario.initial_speed_mps;
@@ -841,16 +841,15 @@ fn build_driver(
     };
     let mut driver = scenario
         .build_driver(&ctx)
-        .map_err(|e| RunError::Driver(e.to_string()))?;
+        .map_err(DriverSetupError::Scenario)?;
     if let Some(trace) = &options.speed_trace {
-        let table =
-            TimeTable::new(trace).map_err(|e| RunError::Driver(format!("speed trace: {e}")))?;
+        let table = TimeTable::new(trace).map_err(DriverSetupError::SpeedTrace)?;
         let mode = SpeedMode::Trace {
             speed: table,
             feedforward_mass_kg: Some(vehicle.total_mass_kg),
         };
         driver.speed = SpeedController::new(mode, SpeedParams::for_mass(vehicle.total_mass_kg))
-            .map_err(|e| RunError::Driver(e.to_string()))?;
+            .map_err(DriverSetupError::SpeedController)?;
     }
     Ok(driver)
 }
