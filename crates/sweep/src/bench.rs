@@ -1,17 +1,18 @@
 //! The standard speed benchmark: the closed-loop runs of the paper on the default vehicle,
 //! timed on this machine.
 //!
-//! Each case is a whole closed-loop run (driver, controller, plant, outputs) as
-//! `multiaxle simulate` does it, including building the controller. The wall time of a case
-//! is the fastest of its repeats, the usual choice for a benchmark: the slower ones measure
-//! the machine's other load.
+//! Each case is a whole closed-loop run (driver, controller, plant, summary) as a sweep does
+//! it, including building the controller, without recording the time series. The wall time
+//! of a case is the fastest of its repeats, the usual choice for a benchmark: the slower ones
+//! measure the machine's other load.
 
 use std::path::Path;
 use std::time::Instant;
 
 use multiaxle_plant::PlantParams;
 use multiaxle_scenario::Scenario;
-use multiaxle_sim::run::{run, ControllerKind, RunOptions};
+use multiaxle_sim::assemble::controller_params;
+use multiaxle_sim::run::{run_recorded, ControllerKind, RunOptions};
 use multiaxle_vehicle::{Vehicle, DEFAULT_VEHICLE};
 use serde::Serialize;
 
@@ -111,8 +112,19 @@ pub fn measure(case: &Case, repeats: usize) -> Result<Measurement, String> {
     let mut simulated = 0.0;
     for _ in 0..repeats.max(1) {
         let t0 = Instant::now();
-        let r = run(&scenario, &vehicle, case.controller, &RunOptions::default())
-            .map_err(|e| format!("{}: {e}", case.name))?;
+        // A benchmark run keeps its summary, not its time series (`()`), as a sweep does.
+        let p = controller_params(&vehicle).map_err(|e| e.to_string())?;
+        let opts = RunOptions::default();
+        let r = run_recorded(
+            &scenario,
+            &vehicle,
+            &p,
+            case.controller,
+            &opts,
+            (),
+            &mut |_| {},
+        )
+        .map_err(|e| format!("{}: {e}", case.name))?;
         best = best.min(t0.elapsed().as_secs_f64());
         simulated = r.summary.simulated_s;
     }

@@ -7,9 +7,7 @@ use multiaxle_control::fuzzy::{FuzzyConfig, FuzzyVariable, Membership, MAX_SETS}
 use multiaxle_control::ControllerParams;
 use multiaxle_scenario::Scenario;
 use multiaxle_sim::assemble::controller_params;
-use multiaxle_sim::run::{
-    run_with_params, ControllerKind, FailureKind, Outcome, RunOptions, Summary,
-};
+use multiaxle_sim::run::{run_recorded, ControllerKind, FailureKind, Outcome, RunOptions, Summary};
 use multiaxle_vehicle::Vehicle;
 
 use crate::plan::{show, Param, Plan, Target};
@@ -234,13 +232,15 @@ fn run_one(plan: &Plan, assignment: &[(Param, toml::Value)]) -> RunEnd {
     };
     // A bug in the simulator for one odd combination must not end a sweep of thousands of
     // runs: the panic becomes that run's row.
+    // The store keeps summaries only: no time series is recorded (`()`).
     let r = catch_unwind(AssertUnwindSafe(|| {
-        run_with_params(
+        run_recorded(
             &inputs.scenario,
             &inputs.vehicle,
             &params,
             inputs.controller,
             &RunOptions::default(),
+            (),
             &mut |_| {},
         )
     }));
