@@ -407,6 +407,8 @@ pub struct RunResult<T = TimeSeries> {
     pub timeseries: T,
     /// Per-wheel tire wear, 1L, 1R, 2L, …
     pub wear: Vec<WearReport>,
+    /// What the summary was computed from: the samples of every controller period.
+    pub metric_samples: MetricSamples,
 }
 
 /// Whether the sideslip of a body moving at (u, v) \[m/s\] means anything: its planar speed
@@ -738,7 +740,9 @@ pub fn run_both_with_params(
         options,
         &mut |f| progress(0.5 * f),
     )?;
-    let trace = speed_trace(&e.timeseries);
+    // The trace of every controller period, not of the output interval, so that the M-drive's
+    // run does not depend on how densely the E-drive's was written.
+    let trace = e.metric_samples.speed_trace();
     let options = RunOptions {
         speed_trace: Some(trace),
         ..options.clone()

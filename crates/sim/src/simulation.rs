@@ -409,6 +409,7 @@ impl<R: Recorder> Simulation<R> {
             summary,
             timeseries: self.recorder,
             wear,
+            metric_samples: self.metrics,
         }
     }
 

@@ -160,3 +160,20 @@ fn metric_samples_are_the_time_series_columns_of_their_names() {
         assert!(same, "{name}");
     }
 }
+
+/// The M-drive run of the paper's comparison follows the E-drive's speed trace: that trace is
+/// taken every controller period, so the comparison does not depend on the output interval.
+#[test]
+fn the_comparison_does_not_depend_on_the_output_interval() {
+    let v = Vehicle::builtin("paper-8x8").unwrap();
+    let both = |dt| {
+        let sc = scenario(DLC, dt);
+        multiaxle_sim::run::run_both(&sc, &v, &RunOptions::default(), &mut |_| {}).unwrap()
+    };
+    let (e1, m1, c1) = both(0.01);
+    let (e3, m3, c3) = both(0.03);
+    assert_eq!(bits(&e1.summary), bits(&e3.summary));
+    assert_eq!(bits(&m1.summary), bits(&m3.summary));
+    assert_eq!(c1, c3);
+    assert_ne!(m1.timeseries.rows.len(), m3.timeseries.rows.len());
+}
