@@ -10,6 +10,10 @@
 //! vehicle that leaves the course (lateral path error above [`COURSE_LIMIT_M`]) — ends there
 //! with [`Outcome::Failed`], keeping everything recorded up to that time. Only path-following
 //! maneuvers have a course to leave.
+//!
+//! The summary is a query over the run's [`MetricSamples`], taken at every controller period
+//! whatever `output_interval_s` is, and over its wear, integrated at every plant step: the
+//! output interval sets only how densely the time series is written, never the numbers.
 
 use multiaxle_control::ControllerParams;
 use multiaxle_scenario::metrics::{error_stats, max_abs, rms};
