@@ -10,6 +10,10 @@
 //! vehicle that leaves the course (lateral path error above [`COURSE_LIMIT_M`]) — ends there
 //! with [`Outcome::Failed`], keeping everything recorded up to that time. Only path-following
 //! maneuvers have a course to leave.
+//!
+//! The summary is a query over the run's [`MetricSamples`], taken at every controller period
+//! whatever `output_interval_s` is, and over its wear, integrated at every plant step: the
+//! output interval sets only how densely the time series is written, never the numbers.
 
 use multiaxle_analysis::metrics::{error_stats, max_abs, rms};
 use multiaxle_analysis::{fmvss126_yaw_ratios, iso7401_step, WearReport};
@@ -20,6 +24,7 @@ use multiaxle_world::{cones_hit, Pose};
 use serde::Serialize;
 
 use crate::assemble::{controller_params, AssembleError};
+use crate::record::{MetricSamples, Recorder};
 pub use crate::signals::columns;
 use crate::simulation::{Simulation, Status};
 
@@ -123,18 +128,128 @@ pub enum RunError {
     /// The plant rejected its parameters.
     #[error("plant: {0}")]
     Plant(#[from] multiaxle_plant::PlantError),
-    /// The plant step does not divide the sample periods of driver and controller.
+    /// The plant step is too small, too coarse for the vehicle, or does not divide the sample
+    /// periods of driver and controller.
     #[error("plant step: {0}")]
-    PlantStep(String),
+    PlantStep(#[from] PlantStepError),
     /// The driver could not be built for this vehicle and scenario.
     #[error("driver: {0}")]
-    Driver(String),
+    Driver(#[from] DriverSetupError),
     /// The run would exceed a size limit (duration, recorded rows).
     #[error("limit: {0}")]
-    Limit(String),
+    Limit(#[from] LimitError),
     /// A scenario fault event does not fit the vehicle.
     #[error("fault: {0}")]
-    Fault(String),
+    Fault(#[from] FaultError),
+}
+
+/// A plant step the run cannot use.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PlantStepError {
+    /// Below [`MIN_PLANT_STEP_S`] (or not finite).
+    #[error("{step_s} s is below the smallest plant step {MIN_PLANT_STEP_S} s")]
+    TooSmall {
+        /// The step asked for \[s\].
+        step_s: f64,
+    },
+    /// |λ|·h of the vehicle's fastest mode above [`multiaxle_vehicle::MAX_RATE_TIMES_STEP`]:
+    /// the explicit integration would be unstable or inaccurate (SPEC §7).
+    #[error(
+        "{step_s} s is too coarse for vehicle `{vehicle}`: its {mode} has |λ| = \
+         {rate_per_s:.0} rad/s and |λ|·h = {rate_times_step:.2} > {}",
+        multiaxle_vehicle::MAX_RATE_TIMES_STEP
+    )]
+    TooCoarse {
+        /// The step \[s\].
+        step_s: f64,
+        /// Vehicle name.
+        vehicle: String,
+        /// The fastest mode, in words.
+        mode: String,
+        /// Its largest |λ| \[rad/s\].
+        rate_per_s: f64,
+        /// |λ|·h \[–\].
+        rate_times_step: f64,
+    },
+    /// Not a whole fraction of a sample period.
+    #[error("{step_s} s does not divide the {what} {period_s} s")]
+    NotADivisor {
+        /// The step \[s\].
+        step_s: f64,
+        /// Which period: "controller sample time" or "driver sample time".
+        what: &'static str,
+        /// The period \[s\].
+        period_s: f64,
+    },
+}
+
+/// Why the scenario's driver could not be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum DriverSetupError {
+    /// The E-drive's feed-forward gain, which the driver's model of the vehicle includes, is
+    /// not finite somewhere in the driver's speed range.
+    #[error(
+        "the E-drive's feed-forward gain G_ff is not finite at some speed up to \
+         70 m/s, so no driver model of the controlled vehicle can be made"
+    )]
+    FeedForward,
+    /// The scenario's driver parameters do not fit the vehicle.
+    #[error("{0}")]
+    Scenario(#[source] multiaxle_driver::DriverError),
+    /// The speed trace of [`RunOptions::speed_trace`] is not a table.
+    #[error("speed trace: {0}")]
+    SpeedTrace(#[source] multiaxle_driver::table::TableError),
+    /// The trace-following speed controller could not be built.
+    #[error("{0}")]
+    SpeedController(#[source] multiaxle_driver::DriverError),
+}
+
+/// A run that would exceed a size limit (issue 17: sizes are bounded before any work).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum LimitError {
+    /// The duration is not in (0, [`multiaxle_scenario::MAX_DURATION_S`]].
+    #[error("scenario `{scenario}`: duration_s = {duration_s} s; it must be in (0, {max_s}] s")]
+    Duration {
+        /// Scenario name.
+        scenario: String,
+        /// Its duration \[s\].
+        duration_s: f64,
+        /// The limit \[s\].
+        max_s: f64,
+    },
+    /// The output interval would record more than [`multiaxle_scenario::MAX_OUTPUT_ROWS`].
+    #[error(
+        "scenario `{scenario}`: output_interval_s = {interval_s} s gives more than {max_rows} rows"
+    )]
+    OutputRows {
+        /// Scenario name.
+        scenario: String,
+        /// Its output interval \[s\].
+        interval_s: f64,
+        /// The limit \[–\].
+        max_rows: usize,
+    },
+}
+
+/// A scenario fault event that does not fit the vehicle.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FaultError {
+    /// The event names a wheel the vehicle does not have.
+    #[error(
+        "{file}: faults[{index}].wheel is wheel {} of a vehicle with {wheels} wheels ({} axles)",
+        crate::signals::wheel_label(*.wheel),
+        .wheels / 2
+    )]
+    NoSuchWheel {
+        /// The scenario file.
+        file: String,
+        /// Index of the event in `faults`.
+        index: usize,
+        /// The wheel index named (0 = 1L).
+        wheel: usize,
+        /// Wheels of the vehicle.
+        wheels: usize,
+    },
 }
 
 /// How a run ended.
@@ -286,15 +401,18 @@ pub struct Summary {
     pub total_friction_work_j: f64,
 }
 
-/// Everything a run produced.
+/// Everything a run produced; `T` is its [`Recorder`], the time series by default.
 #[derive(Clone, Debug)]
-pub struct RunResult {
+pub struct RunResult<T = TimeSeries> {
     /// The numbers.
     pub summary: Summary,
-    /// The recorded signals.
-    pub timeseries: TimeSeries,
+    /// What the recorder kept of the recorded instants: the time series by default, nothing
+    /// (`()`) for a summary-only run.
+    pub timeseries: T,
     /// Per-wheel tire wear, 1L, 1R, 2L, …
     pub wear: Vec<WearReport>,
+    /// What the summary was computed from: the samples of every controller period.
+    pub metric_samples: MetricSamples,
 }
 
 /// Whether the sideslip of a body moving at (u, v) \[m/s\] means anything: its planar speed
@@ -353,7 +471,23 @@ pub fn run_with_params(
     options: &RunOptions,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, RunError> {
-    let mut sim = Simulation::with_params(scenario, vehicle, params, controller, options)?;
+    let ts = TimeSeries::default();
+    run_recorded(scenario, vehicle, params, controller, options, ts, progress)
+}
+
+/// [`run_with_params`] with the recorder given: `()` for a run that needs only the summary
+/// and the wear (a sweep, a benchmark), or the caller's own [`Recorder`].
+pub fn run_recorded<R: Recorder>(
+    scenario: &Scenario,
+    vehicle: &Vehicle,
+    params: &ControllerParams,
+    controller: ControllerKind,
+    options: &RunOptions,
+    recorder: R,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunResult<R>, RunError> {
+    let mut sim =
+        Simulation::with_recorder(scenario, vehicle, params, controller, options, recorder)?;
     let mut next_report = 0.0;
     while sim.status() == &Status::Running {
         let done = sim.progress();
@@ -367,7 +501,8 @@ pub fn run_with_params(
     Ok(sim.finish())
 }
 
-/// The summary of a recorded run (a query over its time series and wear).
+/// The summary of a run: a query over its metric samples (every controller period, see
+/// [`MetricSamples`]) and its wear.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn summarize(
     scenario: &Scenario,
@@ -376,27 +511,26 @@ pub(crate) fn summarize(
     params: &ControllerParams,
     outcome: Outcome,
     simulated_s: f64,
-    ts: &TimeSeries,
+    samples: &MetricSamples,
     wear: &[WearReport],
     driver: &multiaxle_driver::Driver,
 ) -> Summary {
-    let col = |name: &str| ts.column(name).unwrap_or_default();
+    let m = samples;
     let (t, r, r_ref, beta, beta_ref, u, ay, lat, delta) = (
-        col("t_s"),
-        col("yaw_rate_radps"),
-        col("yaw_rate_ref_radps"),
-        col("beta_rad"),
-        col("beta_ref_rad"),
-        col("u_mps"),
-        col("ay_mps2"),
-        col("lateral_error_m"),
-        col("delta1_rad"),
+        &m.t_s,
+        &m.yaw_rate_radps,
+        &m.yaw_rate_ref_radps,
+        &m.beta_rad,
+        &m.beta_ref_rad,
+        &m.u_mps,
+        &m.ay_mps2,
+        &m.lateral_error_m,
+        &m.delta1_rad,
     );
     // Sideslip is judged only where it means something (see [`judges_sideslip`]).
-    let v = col("v_mps");
     let moving: Vec<bool> = u
         .iter()
-        .zip(&v)
+        .zip(&m.v_mps)
         .map(|(&u, &v)| judges_sideslip(u, v))
         .collect();
     let keep = |x: &[f64]| -> Vec<f64> {
@@ -405,13 +539,13 @@ pub(crate) fn summarize(
             .filter_map(|(&x, &m)| m.then_some(x))
             .collect()
     };
-    let (beta, beta_ref) = (keep(&beta), keep(&beta_ref));
+    let (beta, beta_ref) = (keep(beta), keep(beta_ref));
     let has_path = scenario.is_closed_loop_steering();
-    let yaw_err = error_stats(&r, &r_ref);
+    let yaw_err = error_stats(r, r_ref);
     let beta_err = error_stats(&beta, &beta_ref);
     let cones_hit = match &scenario.maneuver {
         Maneuver::Iso3888 { body, .. } => {
-            let (x, y, psi) = (col("x_m"), col("y_m"), col("psi_rad"));
+            let (x, y, psi) = (&m.x_m, &m.y_m, &m.psi_rad);
             let poses: Vec<Pose> = (0..x.len().min(y.len()).min(psi.len()))
                 .map(|i| Pose {
                     x_m: x[i],
@@ -438,12 +572,12 @@ pub(crate) fn summarize(
     // it enters its held angle for good.
     let completion = match (&scenario.maneuver, &program) {
         (Maneuver::StepSteer { .. }, Some(p)) => Some(p.completion_time_s().unwrap_or(0.0)),
-        (Maneuver::OpenLoopSteer { .. }, Some(_)) => held_from_s(&t, &delta),
+        (Maneuver::OpenLoopSteer { .. }, Some(_)) => held_from_s(t, delta),
         _ => None,
     };
     let step_response = completion.and_then(|c| {
         let steady_from = c + 0.6 * (scenario.duration_s - c);
-        iso7401_step(&t, &delta, &r, steady_from)
+        iso7401_step(t, delta, r, steady_from)
             .ok()
             .map(|m| StepSummary {
                 response_time_s: m.response_time_s,
@@ -455,7 +589,7 @@ pub(crate) fn summarize(
     let sine_with_dwell = match (&scenario.maneuver, &program) {
         (Maneuver::SineWithDwell { .. }, Some(p)) => p
             .completion_time_s()
-            .and_then(|c| fmvss126_yaw_ratios(&t, &delta, &r, c).ok())
+            .and_then(|c| fmvss126_yaw_ratios(t, delta, r, c).ok())
             .map(|y| SineSummary {
                 peak_yaw_rate_radps: y.peak_yaw_rate_radps,
                 ratio_at_1_00_s: y.ratio_at_1_00_s,
@@ -476,12 +610,12 @@ pub(crate) fn summarize(
         max_abs_sideslip_rad: max_abs(&beta),
         max_sideslip_error_rad: beta_err.max_abs,
         rms_sideslip_error_rad: beta_err.rms,
-        max_lateral_error_m: has_path.then(|| max_abs(&lat)),
-        rms_lateral_error_m: has_path.then(|| rms(&lat)),
+        max_lateral_error_m: has_path.then(|| max_abs(lat)),
+        rms_lateral_error_m: has_path.then(|| rms(lat)),
         cones_hit,
         min_speed_mps: u.iter().copied().fold(f64::INFINITY, f64::min),
         max_speed_mps: u.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        peak_lateral_accel_mps2: max_abs(&ay),
+        peak_lateral_accel_mps2: max_abs(ay),
         step_response,
         sine_with_dwell,
         total_friction_work_j: wear.iter().map(|w| w.friction_work_j).sum(),
@@ -610,7 +744,9 @@ pub fn run_both_with_params(
         options,
         &mut |f| progress(0.5 * f),
     )?;
-    let trace = speed_trace(&e.timeseries);
+    // The trace of every controller period, not of the output interval, so that the M-drive's
+    // run does not depend on how densely the E-drive's was written.
+    let trace = e.metric_samples.speed_trace();
     let options = RunOptions {
         speed_trace: Some(trace),
         ..options.clone()

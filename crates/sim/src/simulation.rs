@@ -13,8 +13,9 @@
 //!    plant's outputs, which describe the current instant, not the start of the last step);
 //! 2. at the controller's own sample time, the controller (E-drive or M-drive) turns the
 //!    measurements into wheel torques, held between samples (zero-order hold, as an ECU);
-//! 3. every `output_interval_s` a row of the time series is recorded; at every tick the state
-//!    is checked (numerical failure, spin, leaving the course);
+//! 3. every `output_interval_s` the instant goes to the recorder (a row of the time series by
+//!    default), and every controller period to the metric samples of the summary; at every
+//!    tick the state is checked (numerical failure, spin, leaving the course);
 //! 4. the plant steps; the tire-wear integrals are fed from its per-wheel outputs.
 //!
 //! Between calls the simulation rests at a controller tick with step 1 done, so that
@@ -37,12 +38,13 @@ use multiaxle_tire::TireModel;
 use multiaxle_vehicle::Vehicle;
 
 use crate::assemble::{controller_params, AssembleError};
+use crate::record::{MetricSamples, Recorder};
 use crate::run::{
-    implausible_state, judges_sideslip, summarize, ControllerKind, FailureKind, Outcome, RunError,
-    RunOptions, RunResult, TimeSeries, COURSE_LIMIT_M, DRIVER_SAMPLE_S, MIN_PLANT_STEP_S,
-    SPIN_SIDESLIP_RAD,
+    implausible_state, judges_sideslip, summarize, ControllerKind, DriverSetupError, FailureKind,
+    FaultError, LimitError, Outcome, PlantStepError, RunError, RunOptions, RunResult, TimeSeries,
+    COURSE_LIMIT_M, DRIVER_SAMPLE_S, MIN_PLANT_STEP_S, SPIN_SIDESLIP_RAD,
 };
-use crate::signals::{columns, ControlSignals, Signals};
+use crate::signals::{ControlSignals, Signals};
 
 /// Where a simulation stands.
 #[derive(Clone, Debug, PartialEq)]
@@ -103,9 +105,10 @@ struct Rates {
     steps: usize,
 }
 
-/// The closed loop of one run (see the module doc).
+/// The closed loop of one run (see the module doc); `R` receives the recorded instants (the
+/// time series by default, `()` for none).
 #[derive(Clone, Debug)]
-pub struct Simulation {
+pub struct Simulation<R = TimeSeries> {
     scenario: Scenario,
     vehicle_name: String,
     rated_load_n: f64,
@@ -126,7 +129,9 @@ pub struct Simulation {
     torques: WheelTorques,
     control: ControlSignals,
     inputs: PlantInputs,
-    series: TimeSeries,
+    recorder: R,
+    /// What the summary is computed from, every controller period.
+    metrics: MetricSamples,
     wear: VehicleWear,
     wear_samples: Vec<WearSample>,
     status: Status,
@@ -162,6 +167,27 @@ impl Simulation {
         params: &ControllerParams,
         controller: ControllerKind,
         options: &RunOptions,
+    ) -> Result<Self, RunError> {
+        let ts = TimeSeries::default();
+        Simulation::with_recorder(scenario, vehicle, params, controller, options, ts)
+    }
+
+    /// The time series recorded so far.
+    pub fn timeseries(&self) -> &TimeSeries {
+        &self.recorder
+    }
+}
+
+impl<R: Recorder> Simulation<R> {
+    /// [`Simulation::with_params`] with the recorder given: `()` to keep only the summary and
+    /// the wear, or the caller's own [`Recorder`].
+    pub fn with_recorder(
+        scenario: &Scenario,
+        vehicle: &Vehicle,
+        params: &ControllerParams,
+        controller: ControllerKind,
+        options: &RunOptions,
+        mut recorder: R,
     ) -> Result<Self, RunError> {
         let (drive, observer) = drive_controllers(params, controller)?;
         check_sizes(scenario)?;
@@ -205,11 +231,15 @@ impl Simulation {
                 steer_rad: 0.0,
                 wheel_torque_nm: vec![0.0; n_wheels],
             },
-            series: TimeSeries {
-                columns: columns(n_wheels),
-                rows: Vec::with_capacity(
-                    (rates.steps / rates.output).min(multiaxle_scenario::MAX_OUTPUT_ROWS) + 2,
-                ),
+            recorder: {
+                let rows = (rates.steps / rates.output).min(multiaxle_scenario::MAX_OUTPUT_ROWS);
+                recorder.begin(n_wheels, rows + 2);
+                recorder
+            },
+            metrics: {
+                let mut m = MetricSamples::default();
+                m.begin(n_wheels, rates.steps / rates.controller + 2);
+                m
             },
             wear: VehicleWear::new(vehicle.axles.len()),
             wear_samples: vec![WearSample::default(); n_wheels],
@@ -311,17 +341,13 @@ impl Simulation {
 
     /// The signals of the current instant (the controller's as of its last sample).
     pub fn signals(&self) -> Signals<'_> {
-        let o = self.plant.outputs();
-        Signals {
-            t_s: self.time_s(),
-            body: &o.body,
-            wheels: &o.wheels,
-            delta1_command_rad: self.steer_command(),
-            delta1_delivered_rad: self.plant.state().steer_rad,
-            control: self.control,
-            lateral_error_m: self.driver_out.lateral_error_m,
-            drive_force_demand_n: self.driver_out.drive_force_n,
-        }
+        signals_of(
+            self.time_s(),
+            &self.plant,
+            self.steer_command(),
+            self.control,
+            &self.driver_out,
+        )
     }
 
     /// The wheel torques commanded for the last period \[N·m\].
@@ -334,9 +360,15 @@ impl Simulation {
         &self.plant
     }
 
-    /// The time series recorded so far.
-    pub fn timeseries(&self) -> &TimeSeries {
-        &self.series
+    /// The recorder, with what it has kept so far.
+    pub fn recorder(&self) -> &R {
+        &self.recorder
+    }
+
+    /// The metric samples taken so far (every controller period), from which
+    /// [`Simulation::finish`] computes the summary.
+    pub fn metric_samples(&self) -> &MetricSamples {
+        &self.metrics
     }
 
     /// Which drive controls the wheels.
@@ -347,7 +379,7 @@ impl Simulation {
     /// Ends the run and computes its summary and tire wear. A run that has not ended is
     /// stopped where it stands: the current instant is recorded (with the built-in
     /// controller's sample there) and the outcome is [`Outcome::Stopped`].
-    pub fn finish(mut self) -> RunResult {
+    pub fn finish(mut self) -> RunResult<R> {
         let outcome = match &self.status {
             Status::Ended(o) => o.clone(),
             Status::Running => {
@@ -371,14 +403,15 @@ impl Simulation {
             &self.params,
             outcome,
             self.simulated_s,
-            &self.series,
+            &self.metrics,
             &wear,
             &self.driver,
         );
         RunResult {
             summary,
-            timeseries: self.series,
+            timeseries: self.recorder,
             wear,
+            metric_samples: self.metrics,
         }
     }
 
@@ -508,13 +541,27 @@ impl Simulation {
         );
     }
 
-    /// Records the current tick if due and checks its state; `false` if the run ended.
+    /// Records the current tick where due (to the recorder every output interval, to the
+    /// metric samples every controller period) and checks its state; `false` if the run
+    /// ended.
     fn record_and_check(&mut self) -> bool {
         let t = self.time_s();
-        if self.tick % self.rates.output == 0 {
-            let mut row = Vec::with_capacity(self.series.columns.len());
-            self.signals().write_row(&mut row);
-            self.series.rows.push(row);
+        let output_due = self.tick % self.rates.output == 0;
+        let metric_due = self.tick % self.rates.controller == 0;
+        if output_due || metric_due {
+            let s = signals_of(
+                t,
+                &self.plant,
+                self.steer_command(),
+                self.control,
+                &self.driver_out,
+            );
+            if output_due {
+                self.recorder.record(&s);
+            }
+            if metric_due {
+                self.metrics.record(&s);
+            }
         }
         self.simulated_s = t;
         match self.failure(t) {
@@ -591,6 +638,28 @@ impl Simulation {
     }
 }
 
+/// The signals of the instant at scenario time `t` \[s\], borrowed from the parts of a
+/// simulation (so that its recorder can be borrowed mutably beside them).
+fn signals_of<'a>(
+    t: f64,
+    plant: &'a Plant,
+    steer_command_rad: f64,
+    control: ControlSignals,
+    driver_out: &DriverOutput,
+) -> Signals<'a> {
+    let o = plant.outputs();
+    Signals {
+        t_s: t,
+        body: &o.body,
+        wheels: &o.wheels,
+        delta1_command_rad: steer_command_rad,
+        delta1_delivered_rad: plant.state().steer_rad,
+        control,
+        lateral_error_m: driver_out.lateral_error_m,
+        drive_force_demand_n: driver_out.drive_force_n,
+    }
+}
+
 fn check_external(inputs: &ExternalInputs, wheels: usize) -> Result<(), InputError> {
     if let Some(s) = inputs.steer_rad {
         if !s.is_finite() {
@@ -648,12 +717,13 @@ fn drive_controllers(
 fn check_faults(scenario: &Scenario, wheels: usize) -> Result<Vec<FaultEvent>, RunError> {
     for (i, e) in scenario.faults.iter().enumerate() {
         if e.wheel >= wheels {
-            return Err(RunError::Fault(format!(
-                "{}: faults[{i}].wheel is wheel {} of a vehicle with {wheels} wheels ({} axles)",
-                scenario.file,
-                crate::signals::wheel_label(e.wheel),
-                wheels / 2
-            )));
+            return Err(FaultError::NoSuchWheel {
+                file: scenario.file.clone(),
+                index: i,
+                wheel: e.wheel,
+                wheels,
+            }
+            .into());
         }
     }
     let mut faults = scenario.faults.clone();
@@ -666,19 +736,21 @@ fn check_faults(scenario: &Scenario, wheels: usize) -> Result<Vec<FaultEvent>, R
 fn check_sizes(scenario: &Scenario) -> Result<(), RunError> {
     let duration = scenario.duration_s;
     if !(duration.is_finite() && duration > 0.0 && duration <= multiaxle_scenario::MAX_DURATION_S) {
-        return Err(RunError::Limit(format!(
-            "scenario `{}`: duration_s = {duration} s; it must be in (0, {}] s",
-            scenario.name,
-            multiaxle_scenario::MAX_DURATION_S
-        )));
+        return Err(LimitError::Duration {
+            scenario: scenario.name.clone(),
+            duration_s: duration,
+            max_s: multiaxle_scenario::MAX_DURATION_S,
+        }
+        .into());
     }
     let interval = scenario.output_interval_s;
     if !(interval > 0.0 && duration / interval <= multiaxle_scenario::MAX_OUTPUT_ROWS as f64) {
-        return Err(RunError::Limit(format!(
-            "scenario `{}`: output_interval_s = {interval} s gives more than {} rows",
-            scenario.name,
-            multiaxle_scenario::MAX_OUTPUT_ROWS
-        )));
+        return Err(LimitError::OutputRows {
+            scenario: scenario.name.clone(),
+            interval_s: interval,
+            max_rows: multiaxle_scenario::MAX_OUTPUT_ROWS,
+        }
+        .into());
     }
     Ok(())
 }
@@ -688,9 +760,7 @@ fn plant_params(vehicle: &Vehicle, options: &RunOptions) -> Result<PlantParams, 
     let mut params = PlantParams::from_vehicle(vehicle);
     if let Some(h) = options.plant_step_s {
         if !(h.is_finite() && h >= MIN_PLANT_STEP_S) {
-            return Err(RunError::PlantStep(format!(
-                "{h} s is below the smallest plant step {MIN_PLANT_STEP_S} s"
-            )));
+            return Err(PlantStepError::TooSmall { step_s: h }.into());
         }
         params.integration.step_s = h;
     }
@@ -698,14 +768,14 @@ fn plant_params(vehicle: &Vehicle, options: &RunOptions) -> Result<PlantParams, 
     let fastest = vehicle.fastest_mode();
     let ratio = fastest.rate_per_s * h;
     if ratio.is_nan() || ratio > multiaxle_vehicle::MAX_RATE_TIMES_STEP {
-        return Err(RunError::PlantStep(format!(
-            "{h} s is too coarse for vehicle `{}`: its {} has |λ| = {:.0} rad/s and |λ|·h = {:.2} > {}",
-            vehicle.name(),
-            fastest.mode,
-            fastest.rate_per_s,
-            ratio,
-            multiaxle_vehicle::MAX_RATE_TIMES_STEP
-        )));
+        return Err(PlantStepError::TooCoarse {
+            step_s: h,
+            vehicle: vehicle.name().to_string(),
+            mode: fastest.mode,
+            rate_per_s: fastest.rate_per_s,
+            rate_times_step: ratio,
+        }
+        .into());
     }
     Ok(params)
 }
@@ -719,9 +789,12 @@ fn rates(scenario: &Scenario, params: &ControllerParams, dt: f64) -> Result<Rate
         ("driver sample time", DRIVER_SAMPLE_S, driver),
     ] {
         if (every as f64 * dt - period).abs() > 1e-9 * period {
-            return Err(RunError::PlantStep(format!(
-                "{dt} s does not divide the {what} {period} s"
-            )));
+            return Err(PlantStepError::NotADivisor {
+                step_s: dt,
+                what,
+                period_s: period,
+            }
+            .into());
         }
     }
     Ok(Rates {
@@ -742,13 +815,9 @@ fn build_driver(
     dt: f64,
 ) -> Result<Driver, RunError> {
     let yaw_feedforward = match drive {
-        DriveController::EDrive(c) => Some(yaw_feedforward(c).ok_or_else(|| {
-            RunError::Driver(
-                "the E-drive's feed-forward gain G_ff is not finite at some speed up to \
-                 70 m/s, so no driver model of the controlled vehicle can be made"
-                    .into(),
-            )
-        })?),
+        DriveController::EDrive(c) => {
+            Some(yaw_feedforward(c).ok_or(DriverSetupError::FeedForward)?)
+        }
         DriveController::MDrive(_) => None,
     };
     let u0 = scenario.initial_speed_mps;
@@ -775,16 +844,15 @@ fn build_driver(
     };
     let mut driver = scenario
         .build_driver(&ctx)
-        .map_err(|e| RunError::Driver(e.to_string()))?;
+        .map_err(DriverSetupError::Scenario)?;
     if let Some(trace) = &options.speed_trace {
-        let table =
-            TimeTable::new(trace).map_err(|e| RunError::Driver(format!("speed trace: {e}")))?;
+        let table = TimeTable::new(trace).map_err(DriverSetupError::SpeedTrace)?;
         let mode = SpeedMode::Trace {
             speed: table,
             feedforward_mass_kg: Some(vehicle.total_mass_kg),
         };
         driver.speed = SpeedController::new(mode, SpeedParams::for_mass(vehicle.total_mass_kg))
-            .map_err(|e| RunError::Driver(e.to_string()))?;
+            .map_err(DriverSetupError::SpeedController)?;
     }
     Ok(driver)
 }
