@@ -1126,34 +1126,7 @@ impl Scenario {
         min_mu: f64,
         err: &impl Fn(&str, String) -> Fe,
     ) -> Result<Maneuver, Fe> {
-        let known = MANEUVER_KINDS.map(|k| format!("`{k}`")).join(", ");
-        let kind = match table.remove("kind") {
-            None => {
-                return Err(err(
-                    "maneuver.kind",
-                    format!("missing: name the maneuver, one of {known}"),
-                ))
-            }
-            Some(toml::Value::String(s)) => s,
-            Some(other) => {
-                return Err(err(
-                    "maneuver.kind",
-                    format!("must be a string, one of {known}; got {other}"),
-                ))
-            }
-        };
-        if !MANEUVER_KINDS.contains(&kind.as_str()) {
-            let best = MANEUVER_KINDS
-                .iter()
-                .map(|k| (edit_distance(&kind, k), *k))
-                .min()
-                .filter(|(d, _)| *d <= 4);
-            let hint = best.map_or(String::new(), |(_, k)| format!("; did you mean `{k}`?"));
-            return Err(err(
-                "maneuver.kind",
-                format!("unknown maneuver `{kind}`{hint} (known: {known})"),
-            ));
-        }
+        let kind = maneuver_kind(&mut table, err)?;
         fn parse<T: serde::de::DeserializeOwned>(
             file: &str,
             source: &str,
@@ -1161,229 +1134,19 @@ impl Scenario {
         ) -> Result<T, FileError> {
             from_table(file, source, "maneuver", table).map_err(sharpen)
         }
-        let finite = |field: &str, v: f64| -> Result<f64, Fe> {
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(err(
-                    &format!("maneuver.{field}"),
-                    format!("must be finite, got {v}"),
-                ))
-            }
-        };
-        let positive = |field: &str, v: f64| -> Result<f64, Fe> {
-            if v.is_finite() && v > 0.0 {
-                Ok(v)
-            } else {
-                Err(err(
-                    &format!("maneuver.{field}"),
-                    format!("must be > 0, got {v}"),
-                ))
-            }
-        };
-        let nonneg = |field: &str, v: f64| -> Result<f64, Fe> {
-            if v.is_finite() && v >= 0.0 {
-                Ok(v)
-            } else {
-                Err(err(
-                    &format!("maneuver.{field}"),
-                    format!("must be >= 0, got {v}"),
-                ))
-            }
-        };
-        Ok(match kind.as_str() {
+        let c = ManeuverChecks { err };
+        match kind.as_str() {
             "double_lane_change" => {
-                let m: DlcFile = parse(file, source, table)?;
-                finite("start_x_m", m.start_x_m)?;
-                let w = positive("lateral_offset_m", m.lateral_offset_m)?;
-                if w > 20.0 {
-                    return Err(err(
-                        "maneuver.lateral_offset_m",
-                        format!("{w} m is not a lane change (<= 20 m)"),
-                    ));
-                }
-                nonneg("hold_length_m", m.hold_length_m)?;
-                let length = match (m.transition_length_m, m.peak_ay_mu_fraction) {
-                    (Some(_), Some(_)) => {
-                        return Err(err(
-                            "maneuver.peak_ay_mu_fraction",
-                            "give either `transition_length_m` or `peak_ay_mu_fraction`, not both"
-                                .into(),
-                        ))
-                    }
-                    (Some(l), None) => positive("transition_length_m", l)?,
-                    (None, frac) => {
-                        let frac = frac.unwrap_or(0.7);
-                        if !(frac.is_finite() && frac > 0.0 && frac <= 1.2) {
-                            return Err(err(
-                                "maneuver.peak_ay_mu_fraction",
-                                format!("must lie in (0, 1.2], got {frac}"),
-                            ));
-                        }
-                        SmoothDlc::transition_length_for_peak_ay(w, target_speed_mps, frac * min_mu * G).ok_or_else(|| {
-                            err(
-                                "target_speed_kmh",
-                                "sizing the lane change by `peak_ay_mu_fraction` needs a target speed > 0 (or give `maneuver.transition_length_m`)".into(),
-                            )
-                        })?
-                    }
-                };
-                Maneuver::DoubleLaneChange(SmoothDlc {
-                    start_x_m: m.start_x_m,
-                    lateral_offset_m: if m.left_first { w } else { -w },
-                    transition_length_m: length,
-                    hold_length_m: m.hold_length_m,
-                })
+                double_lane_change(parse(file, source, table)?, target_speed_mps, min_mu, &c)
             }
-            "iso3888_double_lane_change" => {
-                let m: IsoFile = parse(file, source, table)?;
-                finite("start_x_m", m.start_x_m)?;
-                let b = positive("vehicle_width_m", m.vehicle_width_m)?;
-                if b > 6.0 {
-                    return Err(err(
-                        "maneuver.vehicle_width_m",
-                        format!("{b} m is wider than any road vehicle (<= 6 m)"),
-                    ));
-                }
-                let l = positive("vehicle_length_m", m.vehicle_length_m)?;
-                nonneg("front_overhang_m", m.front_overhang_m)?;
-                nonneg(
-                    "reference_behind_first_axle_m",
-                    m.reference_behind_first_axle_m,
-                )?;
-                if m.front_overhang_m + m.reference_behind_first_axle_m > l {
-                    return Err(err(
-                        "maneuver.reference_behind_first_axle_m",
-                        format!(
-                            "the reference point lies behind the body ({} + {} > {l} m)",
-                            m.front_overhang_m, m.reference_behind_first_axle_m
-                        ),
-                    ));
-                }
-                positive("lane_offset_m", m.lane_offset_m)?;
-                positive("cone_spacing_m", m.cone_spacing_m)?;
-                nonneg("cone_radius_m", m.cone_radius_m)?;
-                Maneuver::Iso3888 {
-                    layout: Iso3888Layout {
-                        vehicle_width_m: b,
-                        start_x_m: m.start_x_m,
-                        lane_offset_m: m.lane_offset_m,
-                        first_turn_left: m.left_first,
-                        cone_spacing_m: m.cone_spacing_m,
-                        cone_radius_m: m.cone_radius_m,
-                    },
-                    body: BodyRect::new(l, b, m.front_overhang_m, m.reference_behind_first_axle_m),
-                }
-            }
-            "step_steer" => {
-                let m: StepFile = parse(file, source, table)?;
-                let a = finite("angle_deg", m.angle_deg)?;
-                if a == 0.0 || a.abs() > 45.0 {
-                    return Err(err(
-                        "maneuver.angle_deg",
-                        format!("the first-axle inner angle must be non-zero and at most 45 deg in size (> 0 steers left), got {a}"),
-                    ));
-                }
-                Maneuver::StepSteer {
-                    angle_rad: a.to_radians(),
-                    start_s: nonneg("start_time_s", m.start_time_s)?,
-                    ramp_s: nonneg("ramp_time_s", m.ramp_time_s)?,
-                }
-            }
-            "steady_state_circle" => {
-                let m: CircleFile = parse(file, source, table)?;
-                let r = finite("radius_m", m.radius_m)?;
-                if r.abs() < 5.0 {
-                    return Err(err(
-                        "maneuver.radius_m",
-                        format!("|radius| must be >= 5 m (> 0 turns left), got {r}"),
-                    ));
-                }
-                Maneuver::SteadyStateCircle { radius_m: r }
-            }
-            "slowly_increasing_steer" => {
-                let m: SlowSteerFile = parse(file, source, table)?;
-                let rate = finite("rate_deg_per_s", m.rate_deg_per_s)?;
-                if rate == 0.0 || rate.abs() > 10.0 {
-                    return Err(err(
-                        "maneuver.rate_deg_per_s",
-                        format!("must be non-zero and at most 10 deg/s in size, got {rate}"),
-                    ));
-                }
-                let max = positive("max_angle_deg", m.max_angle_deg)?;
-                if max > 45.0 {
-                    return Err(err(
-                        "maneuver.max_angle_deg",
-                        format!("must be at most 45 deg, got {max}"),
-                    ));
-                }
-                Maneuver::SlowlyIncreasingSteer {
-                    rate_rad_s: rate.to_radians(),
-                    max_rad: max.to_radians(),
-                    start_s: nonneg("start_time_s", m.start_time_s)?,
-                }
-            }
-            "sine_with_dwell" => {
-                let m: SineFile = parse(file, source, table)?;
-                let f = positive("frequency_hz", m.frequency_hz)?;
-                let dwell = nonneg("dwell_s", m.dwell_s)?;
-                let scale = positive("amplitude_scale", m.amplitude_scale)?;
-                let angle_ok = |field: &str, v: f64| -> Result<f64, Fe> {
-                    if v.is_finite() && v > 0.0 && v <= 45.0 {
-                        Ok(v.to_radians())
-                    } else {
-                        Err(err(&format!("maneuver.{field}"), format!("must lie in (0, 45] deg (the sign comes from `left_first`), got {v}")))
-                    }
-                };
-                let amplitude = match (m.amplitude_deg, m.angle_at_0_3g_deg) {
-                    (Some(_), Some(_)) => {
-                        return Err(err(
-                            "maneuver.amplitude_deg",
-                            "give either `amplitude_deg` or `angle_at_0_3g_deg`, not both".into(),
-                        ))
-                    }
-                    (Some(a), None) => SineAmplitude::Angle(angle_ok("amplitude_deg", a)?),
-                    (None, Some(a)) => SineAmplitude::ScaledFrom0_3g {
-                        angle_at_0_3g_rad: angle_ok("angle_at_0_3g_deg", a)?,
-                        scale,
-                    },
-                    (None, None) => SineAmplitude::ScaledFromVehicle { scale },
-                };
-                Maneuver::SineWithDwell {
-                    amplitude,
-                    frequency_hz: f,
-                    dwell_s: dwell,
-                    start_s: nonneg("start_time_s", m.start_time_s)?,
-                    left_first: m.left_first,
-                }
-            }
-            "open_loop_steer" => {
-                let m: OpenLoopFile = parse(file, source, table)?;
-                let Some(name) = m.file else {
-                    return Err(err(
-                        "maneuver.file",
-                        "missing: give the CSV table (`t_s, delta1_rad`) relative to this file"
-                            .into(),
-                    ));
-                };
-                let table = read_csv_relative(
-                    file,
-                    base_dir,
-                    &name,
-                    ["t_s", "delta1_rad"],
-                    "maneuver.file",
-                    err,
-                )?;
-                if let Some((t, v)) = table.samples().find(|(_, v)| v.abs() > 1.0) {
-                    return Err(err("maneuver.file", format!("the table steers {v} rad at t = {t} s: beyond 1 rad (57 deg); are the angles in degrees?")));
-                }
-                Maneuver::OpenLoopSteer {
-                    file: base_dir.join(&name),
-                    table,
-                }
-            }
-            _ => unreachable_kind(&kind, err)?,
-        })
+            "iso3888_double_lane_change" => iso3888(parse(file, source, table)?, &c),
+            "step_steer" => step_steer(parse(file, source, table)?, &c),
+            "steady_state_circle" => steady_state_circle(parse(file, source, table)?, &c),
+            "slowly_increasing_steer" => slowly_increasing_steer(parse(file, source, table)?, &c),
+            "sine_with_dwell" => sine_with_dwell(parse(file, source, table)?, &c),
+            "open_loop_steer" => open_loop_steer(file, base_dir, parse(file, source, table)?, err),
+            _ => unreachable_kind(&kind, err),
+        }
     }
 
     /// The reference path: the lane change or circle the driver follows, or the straight
@@ -1547,6 +1310,310 @@ impl Scenario {
             speed: self.speed_controller(ctx.mass_kg)?,
         })
     }
+}
+
+/// Takes `maneuver.kind` out of the table and checks it names a known maneuver, suggesting
+/// the nearest known name for a typo.
+fn maneuver_kind(table: &mut toml::Table, err: &impl Fn(&str, String) -> Fe) -> Result<String, Fe> {
+    let known = MANEUVER_KINDS.map(|k| format!("`{k}`")).join(", ");
+    let kind = match table.remove("kind") {
+        None => {
+            return Err(err(
+                "maneuver.kind",
+                format!("missing: name the maneuver, one of {known}"),
+            ))
+        }
+        Some(toml::Value::String(s)) => s,
+        Some(other) => {
+            return Err(err(
+                "maneuver.kind",
+                format!("must be a string, one of {known}; got {other}"),
+            ))
+        }
+    };
+    if !MANEUVER_KINDS.contains(&kind.as_str()) {
+        let best = MANEUVER_KINDS
+            .iter()
+            .map(|k| (edit_distance(&kind, k), *k))
+            .min()
+            .filter(|(d, _)| *d <= 4);
+        let hint = best.map_or(String::new(), |(_, k)| format!("; did you mean `{k}`?"));
+        return Err(err(
+            "maneuver.kind",
+            format!("unknown maneuver `{kind}`{hint} (known: {known})"),
+        ));
+    }
+    Ok(kind)
+}
+
+/// The range checks shared by the maneuver kinds; each error names `maneuver.<field>`.
+struct ManeuverChecks<'a, E: Fn(&str, String) -> Fe> {
+    err: &'a E,
+}
+
+impl<E: Fn(&str, String) -> Fe> ManeuverChecks<'_, E> {
+    fn finite(&self, field: &str, v: f64) -> Result<f64, Fe> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err((self.err)(
+                &format!("maneuver.{field}"),
+                format!("must be finite, got {v}"),
+            ))
+        }
+    }
+
+    fn positive(&self, field: &str, v: f64) -> Result<f64, Fe> {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err((self.err)(
+                &format!("maneuver.{field}"),
+                format!("must be > 0, got {v}"),
+            ))
+        }
+    }
+
+    fn nonneg(&self, field: &str, v: f64) -> Result<f64, Fe> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(v)
+        } else {
+            Err((self.err)(
+                &format!("maneuver.{field}"),
+                format!("must be >= 0, got {v}"),
+            ))
+        }
+    }
+}
+
+/// `double_lane_change`: the smooth lane change, its transition given as a length or sized
+/// so that the peak lateral acceleration is a fraction of μ g at the target speed.
+fn double_lane_change(
+    m: DlcFile,
+    target_speed_mps: f64,
+    min_mu: f64,
+    c: &ManeuverChecks<'_, impl Fn(&str, String) -> Fe>,
+) -> Result<Maneuver, Fe> {
+    let err = c.err;
+    c.finite("start_x_m", m.start_x_m)?;
+    let w = c.positive("lateral_offset_m", m.lateral_offset_m)?;
+    if w > 20.0 {
+        return Err(err(
+            "maneuver.lateral_offset_m",
+            format!("{w} m is not a lane change (<= 20 m)"),
+        ));
+    }
+    c.nonneg("hold_length_m", m.hold_length_m)?;
+    let length = match (m.transition_length_m, m.peak_ay_mu_fraction) {
+        (Some(_), Some(_)) => {
+            return Err(err(
+                "maneuver.peak_ay_mu_fraction",
+                "give either `transition_length_m` or `peak_ay_mu_fraction`, not both".into(),
+            ))
+        }
+        (Some(l), None) => c.positive("transition_length_m", l)?,
+        (None, frac) => {
+            let frac = frac.unwrap_or(0.7);
+            if !(frac.is_finite() && frac > 0.0 && frac <= 1.2) {
+                return Err(err(
+                    "maneuver.peak_ay_mu_fraction",
+                    format!("must lie in (0, 1.2], got {frac}"),
+                ));
+            }
+            SmoothDlc::transition_length_for_peak_ay(w, target_speed_mps, frac * min_mu * G).ok_or_else(|| {
+                err(
+                    "target_speed_kmh",
+                    "sizing the lane change by `peak_ay_mu_fraction` needs a target speed > 0 (or give `maneuver.transition_length_m`)".into(),
+                )
+            })?
+        }
+    };
+    Ok(Maneuver::DoubleLaneChange(SmoothDlc {
+        start_x_m: m.start_x_m,
+        lateral_offset_m: if m.left_first { w } else { -w },
+        transition_length_m: length,
+        hold_length_m: m.hold_length_m,
+    }))
+}
+
+/// `iso3888_double_lane_change`: the ISO 3888-1 cone layout sized by the vehicle width and
+/// the body rectangle the cone check uses.
+fn iso3888(
+    m: IsoFile,
+    c: &ManeuverChecks<'_, impl Fn(&str, String) -> Fe>,
+) -> Result<Maneuver, Fe> {
+    let err = c.err;
+    c.finite("start_x_m", m.start_x_m)?;
+    let b = c.positive("vehicle_width_m", m.vehicle_width_m)?;
+    if b > 6.0 {
+        return Err(err(
+            "maneuver.vehicle_width_m",
+            format!("{b} m is wider than any road vehicle (<= 6 m)"),
+        ));
+    }
+    let l = c.positive("vehicle_length_m", m.vehicle_length_m)?;
+    c.nonneg("front_overhang_m", m.front_overhang_m)?;
+    c.nonneg(
+        "reference_behind_first_axle_m",
+        m.reference_behind_first_axle_m,
+    )?;
+    if m.front_overhang_m + m.reference_behind_first_axle_m > l {
+        return Err(err(
+            "maneuver.reference_behind_first_axle_m",
+            format!(
+                "the reference point lies behind the body ({} + {} > {l} m)",
+                m.front_overhang_m, m.reference_behind_first_axle_m
+            ),
+        ));
+    }
+    c.positive("lane_offset_m", m.lane_offset_m)?;
+    c.positive("cone_spacing_m", m.cone_spacing_m)?;
+    c.nonneg("cone_radius_m", m.cone_radius_m)?;
+    Ok(Maneuver::Iso3888 {
+        layout: Iso3888Layout {
+            vehicle_width_m: b,
+            start_x_m: m.start_x_m,
+            lane_offset_m: m.lane_offset_m,
+            first_turn_left: m.left_first,
+            cone_spacing_m: m.cone_spacing_m,
+            cone_radius_m: m.cone_radius_m,
+        },
+        body: BodyRect::new(l, b, m.front_overhang_m, m.reference_behind_first_axle_m),
+    })
+}
+
+/// `step_steer`: a ramped step of the first-axle inner steering angle.
+fn step_steer(
+    m: StepFile,
+    c: &ManeuverChecks<'_, impl Fn(&str, String) -> Fe>,
+) -> Result<Maneuver, Fe> {
+    let a = c.finite("angle_deg", m.angle_deg)?;
+    if a == 0.0 || a.abs() > 45.0 {
+        return Err((c.err)(
+            "maneuver.angle_deg",
+            format!("the first-axle inner angle must be non-zero and at most 45 deg in size (> 0 steers left), got {a}"),
+        ));
+    }
+    Ok(Maneuver::StepSteer {
+        angle_rad: a.to_radians(),
+        start_s: c.nonneg("start_time_s", m.start_time_s)?,
+        ramp_s: c.nonneg("ramp_time_s", m.ramp_time_s)?,
+    })
+}
+
+/// `steady_state_circle`: a circle of signed radius (> 0 turns left).
+fn steady_state_circle(
+    m: CircleFile,
+    c: &ManeuverChecks<'_, impl Fn(&str, String) -> Fe>,
+) -> Result<Maneuver, Fe> {
+    let r = c.finite("radius_m", m.radius_m)?;
+    if r.abs() < 5.0 {
+        return Err((c.err)(
+            "maneuver.radius_m",
+            format!("|radius| must be >= 5 m (> 0 turns left), got {r}"),
+        ));
+    }
+    Ok(Maneuver::SteadyStateCircle { radius_m: r })
+}
+
+/// `slowly_increasing_steer`: a steering ramp at a constant rate up to a maximum angle.
+fn slowly_increasing_steer(
+    m: SlowSteerFile,
+    c: &ManeuverChecks<'_, impl Fn(&str, String) -> Fe>,
+) -> Result<Maneuver, Fe> {
+    let rate = c.finite("rate_deg_per_s", m.rate_deg_per_s)?;
+    if rate == 0.0 || rate.abs() > 10.0 {
+        return Err((c.err)(
+            "maneuver.rate_deg_per_s",
+            format!("must be non-zero and at most 10 deg/s in size, got {rate}"),
+        ));
+    }
+    let max = c.positive("max_angle_deg", m.max_angle_deg)?;
+    if max > 45.0 {
+        return Err((c.err)(
+            "maneuver.max_angle_deg",
+            format!("must be at most 45 deg, got {max}"),
+        ));
+    }
+    Ok(Maneuver::SlowlyIncreasingSteer {
+        rate_rad_s: rate.to_radians(),
+        max_rad: max.to_radians(),
+        start_s: c.nonneg("start_time_s", m.start_time_s)?,
+    })
+}
+
+/// `sine_with_dwell`: the sine-with-dwell steer, its amplitude given as an angle, scaled
+/// from the angle at 0.3 g, or scaled from the vehicle's own 0.3 g angle.
+fn sine_with_dwell(
+    m: SineFile,
+    c: &ManeuverChecks<'_, impl Fn(&str, String) -> Fe>,
+) -> Result<Maneuver, Fe> {
+    let err = c.err;
+    let f = c.positive("frequency_hz", m.frequency_hz)?;
+    let dwell = c.nonneg("dwell_s", m.dwell_s)?;
+    let scale = c.positive("amplitude_scale", m.amplitude_scale)?;
+    let angle_ok = |field: &str, v: f64| -> Result<f64, Fe> {
+        if v.is_finite() && v > 0.0 && v <= 45.0 {
+            Ok(v.to_radians())
+        } else {
+            Err(err(
+                &format!("maneuver.{field}"),
+                format!("must lie in (0, 45] deg (the sign comes from `left_first`), got {v}"),
+            ))
+        }
+    };
+    let amplitude = match (m.amplitude_deg, m.angle_at_0_3g_deg) {
+        (Some(_), Some(_)) => {
+            return Err(err(
+                "maneuver.amplitude_deg",
+                "give either `amplitude_deg` or `angle_at_0_3g_deg`, not both".into(),
+            ))
+        }
+        (Some(a), None) => SineAmplitude::Angle(angle_ok("amplitude_deg", a)?),
+        (None, Some(a)) => SineAmplitude::ScaledFrom0_3g {
+            angle_at_0_3g_rad: angle_ok("angle_at_0_3g_deg", a)?,
+            scale,
+        },
+        (None, None) => SineAmplitude::ScaledFromVehicle { scale },
+    };
+    Ok(Maneuver::SineWithDwell {
+        amplitude,
+        frequency_hz: f,
+        dwell_s: dwell,
+        start_s: c.nonneg("start_time_s", m.start_time_s)?,
+        left_first: m.left_first,
+    })
+}
+
+/// `open_loop_steer`: a steering table (`t_s, delta1_rad`) read from a CSV file relative to
+/// the scenario file.
+fn open_loop_steer(
+    file: &str,
+    base_dir: &FsPath,
+    m: OpenLoopFile,
+    err: &impl Fn(&str, String) -> Fe,
+) -> Result<Maneuver, Fe> {
+    let Some(name) = m.file else {
+        return Err(err(
+            "maneuver.file",
+            "missing: give the CSV table (`t_s, delta1_rad`) relative to this file".into(),
+        ));
+    };
+    let table = read_csv_relative(
+        file,
+        base_dir,
+        &name,
+        ["t_s", "delta1_rad"],
+        "maneuver.file",
+        err,
+    )?;
+    if let Some((t, v)) = table.samples().find(|(_, v)| v.abs() > 1.0) {
+        return Err(err("maneuver.file", format!("the table steers {v} rad at t = {t} s: beyond 1 rad (57 deg); are the angles in degrees?")));
+    }
+    Ok(Maneuver::OpenLoopSteer {
+        file: base_dir.join(&name),
+        table,
+    })
 }
 
 fn unreachable_kind(kind: &str, err: &impl Fn(&str, String) -> Fe) -> Result<Maneuver, Fe> {
