@@ -125,29 +125,7 @@ impl Vehicle {
         check_values(&spec, &err)?;
 
         let tires = build_tires(file, source, base_dir, &spec)?;
-        for (i, a) in spec.axles.iter().enumerate() {
-            if !tires.contains_key(&a.tire) {
-                return Err(err(
-                    &format!("axles[{i}].tire"),
-                    format!(
-                        "no tire set named `{}` in [tires] (defined: {})",
-                        a.tire,
-                        join_keys(&tires)
-                    ),
-                ));
-            }
-            if let Some(m) = &a.motor {
-                if !spec.motors.contains_key(m) {
-                    return Err(err(
-                        &format!("axles[{i}].motor"),
-                        format!(
-                            "no motor named `{m}` in [motors] (defined: {})",
-                            join_keys(&spec.motors)
-                        ),
-                    ));
-                }
-            }
-        }
+        check_links(&spec, &tires, &err)?;
 
         // Whole-vehicle mass and CG (SPEC §1): unsprung masses sit at their axle, at wheel-centre
         // height (the tire's unloaded radius less its static deflection is a refinement of
@@ -228,24 +206,7 @@ impl Vehicle {
         };
         v.linear_checked()
             .map_err(|e| err("axles", format!("no linear 2-DOF model can be made ({e:?}): a position, track, mass or inertia is out of range")))?;
-        let fastest = v.fastest_mode();
-        if !(fastest.rate_per_s.is_finite()
-            && fastest.rate_per_s * DEFAULT_PLANT_STEP_S <= MAX_RATE_TIMES_STEP)
-        {
-            return Err(err(
-                &fastest.field,
-                format!(
-                    "the {} has a natural rate of {:.4e} rad/s (|λ|·h = {:.3} at the plant step h = {} s); \
-                     the plant's step scheme needs |λ|·h ≤ {MAX_RATE_TIMES_STEP}, i.e. at most {:.0} rad/s: \
-                     check the stiffness, damping, mass and inertia of this mode",
-                    fastest.mode,
-                    fastest.rate_per_s,
-                    fastest.rate_per_s * DEFAULT_PLANT_STEP_S,
-                    DEFAULT_PLANT_STEP_S,
-                    MAX_RATE_TIMES_STEP / DEFAULT_PLANT_STEP_S
-                ),
-            ));
-        }
+        check_step_rate(&v, &err)?;
         Ok(v)
     }
 
@@ -455,39 +416,112 @@ fn join_keys<V>(map: &BTreeMap<String, V>) -> String {
         .join(", ")
 }
 
-/// Range checks on the raw file, each naming its field.
-fn check_values(
+/// Every axle names a tire set of `[tires]` and, if it has one, a motor of `[motors]`.
+fn check_links(
     spec: &VehicleSpec,
-    err: &dyn Fn(&str, String) -> FileError,
+    tires: &BTreeMap<String, Tire>,
+    err: ErrFn,
 ) -> Result<(), FileError> {
-    let positive = |field: &str, v: f64| -> Result<(), FileError> {
-        if !v.is_finite() {
-            Err(err(field, format!("must be a finite number, got {v}")))
-        } else if v <= 0.0 {
-            Err(err(field, format!("must be > 0, got {v}")))
-        } else {
-            Ok(())
+    for (i, a) in spec.axles.iter().enumerate() {
+        if !tires.contains_key(&a.tire) {
+            return Err(err(
+                &format!("axles[{i}].tire"),
+                format!(
+                    "no tire set named `{}` in [tires] (defined: {})",
+                    a.tire,
+                    join_keys(tires)
+                ),
+            ));
         }
-    };
-    let non_negative = |field: &str, v: f64| -> Result<(), FileError> {
-        if !v.is_finite() || v < 0.0 {
-            Err(err(field, format!("must be a finite number ≥ 0, got {v}")))
-        } else {
-            Ok(())
+        if let Some(m) = &a.motor {
+            if !spec.motors.contains_key(m) {
+                return Err(err(
+                    &format!("axles[{i}].motor"),
+                    format!(
+                        "no motor named `{m}` in [motors] (defined: {})",
+                        join_keys(&spec.motors)
+                    ),
+                ));
+            }
         }
-    };
-    positive("gravity_mps2", spec.gravity_mps2)?;
+    }
+    Ok(())
+}
+
+/// The fastest natural mode must be integrable at the plant's default step
+/// (|λ|·h ≤ `MAX_RATE_TIMES_STEP`), so that a file the check accepts also runs.
+fn check_step_rate(v: &Vehicle, err: ErrFn) -> Result<(), FileError> {
+    let fastest = v.fastest_mode();
+    if !(fastest.rate_per_s.is_finite()
+        && fastest.rate_per_s * DEFAULT_PLANT_STEP_S <= MAX_RATE_TIMES_STEP)
+    {
+        return Err(err(
+            &fastest.field,
+            format!(
+                "the {} has a natural rate of {:.4e} rad/s (|λ|·h = {:.3} at the plant step h = {} s); \
+                 the plant's step scheme needs |λ|·h ≤ {MAX_RATE_TIMES_STEP}, i.e. at most {:.0} rad/s: \
+                 check the stiffness, damping, mass and inertia of this mode",
+                fastest.mode,
+                fastest.rate_per_s,
+                fastest.rate_per_s * DEFAULT_PLANT_STEP_S,
+                DEFAULT_PLANT_STEP_S,
+                MAX_RATE_TIMES_STEP / DEFAULT_PLANT_STEP_S
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The error callback of the range checks: field path and message to a [`FileError`].
+type ErrFn<'a> = &'a dyn Fn(&str, String) -> FileError;
+
+/// `v` must be finite and > 0.
+fn positive(err: ErrFn, field: &str, v: f64) -> Result<(), FileError> {
+    if !v.is_finite() {
+        Err(err(field, format!("must be a finite number, got {v}")))
+    } else if v <= 0.0 {
+        Err(err(field, format!("must be > 0, got {v}")))
+    } else {
+        Ok(())
+    }
+}
+
+/// `v` must be finite and ≥ 0.
+fn non_negative(err: ErrFn, field: &str, v: f64) -> Result<(), FileError> {
+    if !v.is_finite() || v < 0.0 {
+        Err(err(field, format!("must be a finite number ≥ 0, got {v}")))
+    } else {
+        Ok(())
+    }
+}
+
+/// Range checks on the raw file, each naming its field. The order of the checks is the order
+/// in which a file with several faults reports them (the first one wins).
+fn check_values(spec: &VehicleSpec, err: ErrFn) -> Result<(), FileError> {
+    check_body(spec, err)?;
+    check_axles(spec, err)?;
+    check_reference_axle(spec, err)?;
+    check_controller(&spec.controller, err)?;
+    for (name, m) in &spec.motors {
+        check_motor(name, m, err)?;
+    }
+    Ok(())
+}
+
+/// Gravity, body, aerodynamics and steering-actuator fields.
+fn check_body(spec: &VehicleSpec, err: ErrFn) -> Result<(), FileError> {
+    positive(err, "gravity_mps2", spec.gravity_mps2)?;
     let b = &spec.body;
-    positive("body.mass_kg", b.mass_kg)?;
-    non_negative("body.cg_behind_first_axle_m", b.cg_behind_first_axle_m)?;
-    positive("body.cg_height_m", b.cg_height_m)?;
-    positive("body.roll_inertia_kg_m2", b.roll_inertia_kg_m2)?;
-    positive("body.pitch_inertia_kg_m2", b.pitch_inertia_kg_m2)?;
-    positive("body.yaw_inertia_kg_m2", b.yaw_inertia_kg_m2)?;
-    non_negative("aero.drag_area_m2", spec.aero.drag_area_m2)?;
-    non_negative("aero.air_density_kg_m3", spec.aero.air_density_kg_m3)?;
-    non_negative("aero.centre_height_m", spec.aero.centre_height_m)?;
-    positive("steering.max_angle_deg", spec.steering.max_angle_deg)?;
+    positive(err, "body.mass_kg", b.mass_kg)?;
+    non_negative(err, "body.cg_behind_first_axle_m", b.cg_behind_first_axle_m)?;
+    positive(err, "body.cg_height_m", b.cg_height_m)?;
+    positive(err, "body.roll_inertia_kg_m2", b.roll_inertia_kg_m2)?;
+    positive(err, "body.pitch_inertia_kg_m2", b.pitch_inertia_kg_m2)?;
+    positive(err, "body.yaw_inertia_kg_m2", b.yaw_inertia_kg_m2)?;
+    non_negative(err, "aero.drag_area_m2", spec.aero.drag_area_m2)?;
+    non_negative(err, "aero.air_density_kg_m3", spec.aero.air_density_kg_m3)?;
+    non_negative(err, "aero.centre_height_m", spec.aero.centre_height_m)?;
+    positive(err, "steering.max_angle_deg", spec.steering.max_angle_deg)?;
     if spec.steering.max_angle_deg >= 90.0 {
         return Err(err(
             "steering.max_angle_deg",
@@ -495,10 +529,14 @@ fn check_values(
         ));
     }
     non_negative(
+        err,
         "steering.actuator_time_constant_s",
         spec.steering.actuator_time_constant_s,
-    )?;
+    )
+}
 
+/// The axle count, then each axle in file order.
+fn check_axles(spec: &VehicleSpec, err: ErrFn) -> Result<(), FileError> {
     let n = spec.axles.len();
     if n < 2 {
         return Err(err(
@@ -513,50 +551,64 @@ fn check_values(
         ));
     }
     for (i, a) in spec.axles.iter().enumerate() {
-        let f = |name: &str| format!("axles[{i}].{name}");
-        non_negative(&f("position_m"), a.position_m)?;
-        positive(&f("track_m"), a.track_m)?;
-        positive(&f("unsprung_mass_kg"), a.unsprung_mass_kg)?;
-        positive(&f("spring_n_per_m"), a.spring_n_per_m)?;
-        non_negative(&f("damper_ns_per_m"), a.damper_ns_per_m)?;
-        non_negative(&f("roll_centre_height_m"), a.roll_centre_height_m)?;
-        positive(&f("wheel_inertia_kg_m2"), a.wheel_inertia_kg_m2)?;
-        match (a.bump_stop_clearance_m, a.bump_stop_rate_n_per_m) {
-            (Some(c), Some(k)) => {
-                non_negative(&f("bump_stop_clearance_m"), c)?;
-                positive(&f("bump_stop_rate_n_per_m"), k)?;
-            }
-            (None, None) => {}
-            (Some(_), None) => {
-                return Err(err(
-                    &f("bump_stop_clearance_m"),
-                    "a bump stop needs `bump_stop_rate_n_per_m` too".into(),
-                ))
-            }
-            (None, Some(_)) => {
-                return Err(err(
-                    &f("bump_stop_rate_n_per_m"),
-                    "a bump stop needs `bump_stop_clearance_m` too".into(),
-                ))
-            }
+        let previous = i.checked_sub(1).map(|p| spec.axles[p].position_m);
+        check_axle(i, a, previous, err)?;
+    }
+    Ok(())
+}
+
+/// Axle `i`; `previous` is the position of the axle before it \[m\] (`None` for the first).
+fn check_axle(i: usize, a: &AxleSpec, previous: Option<f64>, err: ErrFn) -> Result<(), FileError> {
+    let f = |name: &str| format!("axles[{i}].{name}");
+    non_negative(err, &f("position_m"), a.position_m)?;
+    positive(err, &f("track_m"), a.track_m)?;
+    positive(err, &f("unsprung_mass_kg"), a.unsprung_mass_kg)?;
+    positive(err, &f("spring_n_per_m"), a.spring_n_per_m)?;
+    non_negative(err, &f("damper_ns_per_m"), a.damper_ns_per_m)?;
+    non_negative(err, &f("roll_centre_height_m"), a.roll_centre_height_m)?;
+    positive(err, &f("wheel_inertia_kg_m2"), a.wheel_inertia_kg_m2)?;
+    match (a.bump_stop_clearance_m, a.bump_stop_rate_n_per_m) {
+        (Some(c), Some(k)) => {
+            non_negative(err, &f("bump_stop_clearance_m"), c)?;
+            positive(err, &f("bump_stop_rate_n_per_m"), k)?;
         }
-        check_roll_and_camber(i, a, err)?;
-        if i == 0 && a.position_m != 0.0 {
+        (None, None) => {}
+        (Some(_), None) => {
             return Err(err(
-                &f("position_m"),
-                format!(
-                    "the first axle is the origin: its position must be 0, got {}",
-                    a.position_m
-                ),
-            ));
+                &f("bump_stop_clearance_m"),
+                "a bump stop needs `bump_stop_rate_n_per_m` too".into(),
+            ))
         }
-        if i > 0 && a.position_m <= spec.axles[i - 1].position_m {
+        (None, Some(_)) => {
             return Err(err(
-                &f("position_m"),
-                format!("axles must be listed front to rear with increasing position: {} m is not behind axle {} at {} m", a.position_m, i, spec.axles[i - 1].position_m),
-            ));
+                &f("bump_stop_rate_n_per_m"),
+                "a bump stop needs `bump_stop_clearance_m` too".into(),
+            ))
         }
     }
+    check_roll_and_camber(i, a, err)?;
+    if i == 0 && a.position_m != 0.0 {
+        return Err(err(
+            &f("position_m"),
+            format!(
+                "the first axle is the origin: its position must be 0, got {}",
+                a.position_m
+            ),
+        ));
+    }
+    if let Some(before) = previous.filter(|&p| a.position_m <= p) {
+        return Err(err(
+            &f("position_m"),
+            format!("axles must be listed front to rear with increasing position: {} m is not behind axle {} at {} m", a.position_m, i, before),
+        ));
+    }
+    Ok(())
+}
+
+/// The steering linkage's reference axle (a fixed axle other than the first) and the steered
+/// first axle.
+fn check_reference_axle(spec: &VehicleSpec, err: ErrFn) -> Result<(), FileError> {
+    let n = spec.axles.len();
     let k = spec.steering.reference_axle;
     if k < 1 || k > n {
         return Err(err(
@@ -582,8 +634,12 @@ fn check_values(
             "the first axle carries the steering input δ_1 and must steer".into(),
         ));
     }
-    let c = &spec.controller;
-    positive("controller.sample_time_s", c.sample_time_s)?;
+    Ok(())
+}
+
+/// The `[controller]` table.
+fn check_controller(c: &crate::spec::ControllerSpec, err: ErrFn) -> Result<(), FileError> {
+    positive(err, "controller.sample_time_s", c.sample_time_s)?;
     if c.sample_time_s > 0.1 {
         return Err(err(
             "controller.sample_time_s",
@@ -593,39 +649,48 @@ fn check_values(
             ),
         ));
     }
-    positive("controller.lqr_sideslip_max_deg", c.lqr_sideslip_max_deg)?;
     positive(
+        err,
+        "controller.lqr_sideslip_max_deg",
+        c.lqr_sideslip_max_deg,
+    )?;
+    positive(
+        err,
         "controller.lqr_yaw_rate_max_rad_s",
         c.lqr_yaw_rate_max_rad_s,
     )?;
     if let Some(m) = c.lqr_yaw_moment_max_nm {
-        positive("controller.lqr_yaw_moment_max_nm", m)?;
+        positive(err, "controller.lqr_yaw_moment_max_nm", m)?;
     }
-    for (name, m) in &spec.motors {
-        let f = |field: &str| format!("motors.{name}.{field}");
-        positive(&f("peak_torque_nm"), m.peak_torque_nm)?;
-        positive(&f("peak_power_kw"), m.peak_power_kw)?;
-        positive(&f("max_speed_rpm"), m.max_speed_rpm)?;
-        positive(&f("reducer_ratio"), m.reducer_ratio)?;
-        positive(&f("reducer_efficiency"), m.reducer_efficiency)?;
-        if m.reducer_efficiency > 1.0 {
-            return Err(err(
-                &f("reducer_efficiency"),
-                format!("must be in (0, 1], got {}", m.reducer_efficiency),
-            ));
-        }
-        non_negative(&f("time_constant_s"), m.time_constant_s)?;
-        non_negative(&f("rotor_inertia_kg_m2"), m.rotor_inertia_kg_m2)?;
-        let base_rpm =
-            m.peak_power_kw * 1000.0 / m.peak_torque_nm * 60.0 / (2.0 * std::f64::consts::PI);
-        if base_rpm > m.max_speed_rpm {
-            return Err(err(
-                &f("max_speed_rpm"),
-                format!(
-                    "is below the base speed {base_rpm:.0} rpm that peak power / peak torque gives"
-                ),
-            ));
-        }
+    Ok(())
+}
+
+/// Motor `name` of `[motors]`: positive ratings, an efficiency in (0, 1] and a maximum speed
+/// not below the base speed P_peak / T_peak.
+fn check_motor(name: &str, m: &MotorSpec, err: ErrFn) -> Result<(), FileError> {
+    let f = |field: &str| format!("motors.{name}.{field}");
+    positive(err, &f("peak_torque_nm"), m.peak_torque_nm)?;
+    positive(err, &f("peak_power_kw"), m.peak_power_kw)?;
+    positive(err, &f("max_speed_rpm"), m.max_speed_rpm)?;
+    positive(err, &f("reducer_ratio"), m.reducer_ratio)?;
+    positive(err, &f("reducer_efficiency"), m.reducer_efficiency)?;
+    if m.reducer_efficiency > 1.0 {
+        return Err(err(
+            &f("reducer_efficiency"),
+            format!("must be in (0, 1], got {}", m.reducer_efficiency),
+        ));
+    }
+    non_negative(err, &f("time_constant_s"), m.time_constant_s)?;
+    non_negative(err, &f("rotor_inertia_kg_m2"), m.rotor_inertia_kg_m2)?;
+    let base_rpm =
+        m.peak_power_kw * 1000.0 / m.peak_torque_nm * 60.0 / (2.0 * std::f64::consts::PI);
+    if base_rpm > m.max_speed_rpm {
+        return Err(err(
+            &f("max_speed_rpm"),
+            format!(
+                "is below the base speed {base_rpm:.0} rpm that peak power / peak torque gives"
+            ),
+        ));
     }
     Ok(())
 }
