@@ -380,125 +380,12 @@ impl Plant {
     /// Builds the plant on `road` and settles it to static equilibrium.
     pub fn with_road(params: PlantParams, road: Road) -> Result<Plant, PlantError> {
         params.validate()?;
-        let g = params.gravity_mps2;
         let h = params.integration.step_s;
-        let k = params.steering.reference_axle_index;
-        let x_k = params.axles[k].x_m;
-        let mut wc = Vec::with_capacity(params.wheel_count());
-        let mut a_const = M3::IDENTITY;
-        for r in a_const.0.iter_mut() {
-            for c in r.iter_mut() {
-                *c *= params.sprung_mass_kg;
-            }
-        }
-        for ax in &params.axles {
-            let tp = *ax.tire.properties();
-            for side in 0..2 {
-                let sgn = if side == 0 { 1.0 } else { -1.0 };
-                let y = sgn * 0.5 * ax.track_m;
-                // (P1) travel inclined in the body y–z plane so that the normal to the travel
-                // through the contact point meets the centre line at the roll-centre height:
-                // tan γ = 2 h_rc / B, the wheel moves outward as it rises on both sides.
-                let tan_g = 2.0 * ax.roll_centre_height_m / ax.track_m;
-                let cg = 1.0 / (1.0 + tan_g * tan_g).sqrt();
-                let e = V3::new(0.0, sgn * tan_g * cg, cg);
-                let zc = tp.unloaded_radius_m
-                    - (ax.spring_preload_n + ax.unsprung_mass_kg * g)
-                        / tp.vertical_stiffness_n_per_m;
-                let m = ax.motors[side];
-                let motor_tau = lag_resolved(h, m.time_constant_s);
-                let j_spin = ax.wheel_spin_inertia_kg_m2
-                    + m.reducer_ratio * m.reducer_ratio * m.rotor_inertia_kg_m2;
-                let p_perp = M3::perp_projector(e);
-                for (r, row) in p_perp.0.iter().enumerate() {
-                    for (c, v) in row.iter().enumerate() {
-                        a_const.0[r][c] += ax.unsprung_mass_kg * v;
-                    }
-                }
-                wc.push(WheelConst {
-                    a: V3::new(
-                        ax.x_m - params.sprung_cg_x_m,
-                        y,
-                        zc - params.sprung_cg_height_m,
-                    ),
-                    e,
-                    n: e.cross(V3::new(
-                        ax.x_m - params.sprung_cg_x_m,
-                        y,
-                        zc - params.sprung_cg_height_m,
-                    )),
-                    ey: e.y,
-                    ez: e.z,
-                    m_u: ax.unsprung_mass_kg,
-                    inv_m_u: 1.0 / ax.unsprung_mass_kg,
-                    k_s: ax.spring_rate_n_per_m,
-                    c_s: ax.damper_ns_per_m,
-                    preload: ax.spring_preload_n,
-                    bump: ax.bump_stop,
-                    k_t: tp.vertical_stiffness_n_per_m,
-                    c_t: tp.vertical_damping_ns_per_m,
-                    r0: tp.unloaded_radius_m,
-                    sigma_x: tp.relaxation_length_x_m,
-                    sigma_y: tp.relaxation_length_y_m,
-                    f_rr: tp.rolling_resistance,
-                    j_spin,
-                    h_coef: ax.wheel_spin_inertia_kg_m2 + m.reducer_ratio * m.rotor_inertia_kg_m2,
-                    steered: ax.steered,
-                    l_ik: ax.x_m - x_k,
-                    y_design: y,
-                    motor: m,
-                    inv_efficiency: 1.0 / m.reducer_efficiency,
-                    k_motoring: m.reducer_efficiency * m.reducer_ratio,
-                    k_regen: m.reducer_ratio / m.reducer_efficiency,
-                    motor_lag: lag_factor(h, motor_tau),
-                    motor_mean: match params.integration.scheme {
-                        IntegrationScheme::SemiImplicitEuler => lag_factor(h, motor_tau),
-                        IntegrationScheme::ImexAb2 => lag_mean_factor(h, motor_tau),
-                    },
-                    inv_j_spin: 1.0 / j_spin,
-                    condition: MotorCondition::Healthy,
-                    k_bar: ax.anti_roll_stiffness_nm_per_rad / (ax.track_m * ax.track_m),
-                    // ISO γ > 0 leans the top toward −y: outward camber is −γ on the left.
-                    gamma_static: -sgn * ax.static_camber_rad,
-                    gamma_gain: -sgn * ax.camber_gain_rad_per_m,
-                    has_camber: ax.static_camber_rad != 0.0 || ax.camber_gain_rad_per_m != 0.0,
-                });
-            }
-        }
+        let x_k = params.axles[params.steering.reference_axle_index].x_m;
+        let (wc, a_const) = Self::wheel_constants(&params);
         let n = wc.len();
-        let mut e_n_const = M3::ZERO;
-        let mut nn_const = [0.0; 6];
-        for c in &wc {
-            let ea = c.e.to_array();
-            let na = c.e.cross(c.a).to_array();
-            for a in 0..3 {
-                for b in 0..3 {
-                    e_n_const.0[a][b] += c.m_u * ea[a] * na[b];
-                }
-            }
-            let mut k = 0;
-            for a in 0..3 {
-                for b in a..3 {
-                    nn_const[k] += c.m_u * (na[a] * na[b]);
-                    k += 1;
-                }
-            }
-        }
-        // One tire per wheel, in wheel order (2·axle + side), each mounted on its own side:
-        // a `.tir` tire on the side other than its TYRESIDE is the file's mirror image
-        // (tire crate, mf52 doc). Built once here, so the step has no side logic.
-        let tires = TireSet::new(
-            params
-                .axles
-                .iter()
-                .flat_map(|a| {
-                    [
-                        a.tire.mounted_on(TireSide::Left),
-                        a.tire.mounted_on(TireSide::Right),
-                    ]
-                })
-                .collect(),
-        );
+        let (e_n_const, nn_const) = Self::coupling_constants(&wc);
+        let tires = Self::mounted_tires(&params);
         let state = PlantState {
             time_s: 0.0,
             position_m: [0.0, 0.0, params.sprung_cg_height_m],
@@ -562,6 +449,148 @@ impl Plant {
         };
         plant.settle()?;
         Ok(plant)
+    }
+
+    /// The per-wheel constants in wheel order (2·axle + side, left first) and the constant
+    /// part of the translational mass matrix, m_s I + Σ m_u (I − e eᵀ): each unsprung mass
+    /// moves with the body except along its travel direction e (SPEC §6 plant structure).
+    fn wheel_constants(params: &PlantParams) -> (Vec<WheelConst>, M3) {
+        let mut wc = Vec::with_capacity(params.wheel_count());
+        let mut a_const = M3::IDENTITY;
+        for r in a_const.0.iter_mut() {
+            for c in r.iter_mut() {
+                *c *= params.sprung_mass_kg;
+            }
+        }
+        for ax in &params.axles {
+            for side in 0..2 {
+                let w = Self::wheel_const(params, ax, side);
+                let p_perp = M3::perp_projector(w.e);
+                for (r, row) in p_perp.0.iter().enumerate() {
+                    for (c, v) in row.iter().enumerate() {
+                        a_const.0[r][c] += ax.unsprung_mass_kg * v;
+                    }
+                }
+                wc.push(w);
+            }
+        }
+        (wc, a_const)
+    }
+
+    /// The constants of wheel `side` (0 left, 1 right) of axle `ax`.
+    fn wheel_const(
+        params: &PlantParams,
+        ax: &crate::params::AxleParams,
+        side: usize,
+    ) -> WheelConst {
+        let g = params.gravity_mps2;
+        let h = params.integration.step_s;
+        let x_k = params.axles[params.steering.reference_axle_index].x_m;
+        let tp = *ax.tire.properties();
+        let sgn = if side == 0 { 1.0 } else { -1.0 };
+        let y = sgn * 0.5 * ax.track_m;
+        // (P1) travel inclined in the body y–z plane so that the normal to the travel
+        // through the contact point meets the centre line at the roll-centre height:
+        // tan γ = 2 h_rc / B, the wheel moves outward as it rises on both sides.
+        let tan_g = 2.0 * ax.roll_centre_height_m / ax.track_m;
+        let cg = 1.0 / (1.0 + tan_g * tan_g).sqrt();
+        let e = V3::new(0.0, sgn * tan_g * cg, cg);
+        let zc = tp.unloaded_radius_m
+            - (ax.spring_preload_n + ax.unsprung_mass_kg * g) / tp.vertical_stiffness_n_per_m;
+        let m = ax.motors[side];
+        let motor_tau = lag_resolved(h, m.time_constant_s);
+        let j_spin =
+            ax.wheel_spin_inertia_kg_m2 + m.reducer_ratio * m.reducer_ratio * m.rotor_inertia_kg_m2;
+        WheelConst {
+            a: V3::new(
+                ax.x_m - params.sprung_cg_x_m,
+                y,
+                zc - params.sprung_cg_height_m,
+            ),
+            e,
+            n: e.cross(V3::new(
+                ax.x_m - params.sprung_cg_x_m,
+                y,
+                zc - params.sprung_cg_height_m,
+            )),
+            ey: e.y,
+            ez: e.z,
+            m_u: ax.unsprung_mass_kg,
+            inv_m_u: 1.0 / ax.unsprung_mass_kg,
+            k_s: ax.spring_rate_n_per_m,
+            c_s: ax.damper_ns_per_m,
+            preload: ax.spring_preload_n,
+            bump: ax.bump_stop,
+            k_t: tp.vertical_stiffness_n_per_m,
+            c_t: tp.vertical_damping_ns_per_m,
+            r0: tp.unloaded_radius_m,
+            sigma_x: tp.relaxation_length_x_m,
+            sigma_y: tp.relaxation_length_y_m,
+            f_rr: tp.rolling_resistance,
+            j_spin,
+            h_coef: ax.wheel_spin_inertia_kg_m2 + m.reducer_ratio * m.rotor_inertia_kg_m2,
+            steered: ax.steered,
+            l_ik: ax.x_m - x_k,
+            y_design: y,
+            motor: m,
+            inv_efficiency: 1.0 / m.reducer_efficiency,
+            k_motoring: m.reducer_efficiency * m.reducer_ratio,
+            k_regen: m.reducer_ratio / m.reducer_efficiency,
+            motor_lag: lag_factor(h, motor_tau),
+            motor_mean: match params.integration.scheme {
+                IntegrationScheme::SemiImplicitEuler => lag_factor(h, motor_tau),
+                IntegrationScheme::ImexAb2 => lag_mean_factor(h, motor_tau),
+            },
+            inv_j_spin: 1.0 / j_spin,
+            condition: MotorCondition::Healthy,
+            k_bar: ax.anti_roll_stiffness_nm_per_rad / (ax.track_m * ax.track_m),
+            // ISO γ > 0 leans the top toward −y: outward camber is −γ on the left.
+            gamma_static: -sgn * ax.static_camber_rad,
+            gamma_gain: -sgn * ax.camber_gain_rad_per_m,
+            has_camber: ax.static_camber_rad != 0.0 || ax.camber_gain_rad_per_m != 0.0,
+        }
+    }
+
+    /// Σ m_u e nᵀ and the upper triangle (00 01 02 11 12 22) of Σ m_u n nᵀ with n = e × a,
+    /// the state-independent parts of the body–wheel coupling (see the evaluation).
+    fn coupling_constants(wc: &[WheelConst]) -> (M3, [f64; 6]) {
+        let mut e_n_const = M3::ZERO;
+        let mut nn_const = [0.0; 6];
+        for c in wc {
+            let ea = c.e.to_array();
+            let na = c.e.cross(c.a).to_array();
+            for a in 0..3 {
+                for b in 0..3 {
+                    e_n_const.0[a][b] += c.m_u * ea[a] * na[b];
+                }
+            }
+            let mut k = 0;
+            for a in 0..3 {
+                for b in a..3 {
+                    nn_const[k] += c.m_u * (na[a] * na[b]);
+                    k += 1;
+                }
+            }
+        }
+        (e_n_const, nn_const)
+    }
+
+    /// One tire per wheel, in wheel order (2·axle + side), each mounted on its own side: a
+    /// `.tir` tire on the side other than its TYRESIDE is the file's mirror image (tire crate,
+    /// mf52 doc). Built once, so the step has no side logic.
+    fn mounted_tires(params: &PlantParams) -> TireSet {
+        TireSet::new(
+            params
+                .axles
+                .iter()
+                .flat_map(|a| {
+                    [
+                        a.tire.mounted_on(TireSide::Left),
+                        a.tire.mounted_on(TireSide::Right),
+                    ]
+                })
+                .collect(),
+        )
     }
 
     /// The parameters the plant was built with.
