@@ -80,11 +80,7 @@ proptest! {
         let Some(mut p) = v.params(HUGE_MOTOR) else { return Ok(()); };
         p.slip.enabled = false;
         let Ok(mut c) = Controller::new(&p) else { return Ok(()); };
-        let mut m = cruise(&p, u);
-        steer_all(&p, &mut m, delta);
-        m.sideslip_rad = beta;
-        m.yaw_rate_rad_s = r;
-        m.drive_force_demand_n = demand;
+        let mut m = driving(&p, u, delta, beta, r, demand);
         for _ in 0..3 {
             let t = c.step(&m);
             prop_assert!(!t.faults.contains(Faults::SATURATED));
@@ -117,11 +113,7 @@ proptest! {
     ) {
         let p = example::eight_axle();
         let mut c = Controller::new(&p).unwrap();
-        let mut m = cruise(&p, u);
-        steer_all(&p, &mut m, delta);
-        m.sideslip_rad = beta;
-        m.yaw_rate_rad_s = r;
-        m.drive_force_demand_n = demand;
+        let mut m = driving(&p, u, delta, beta, r, demand);
         for (j, w) in m.wheels.iter_mut().take(16).enumerate() {
             w.spin_rad_s = spins[j];
             w.road_mu = mus[j];

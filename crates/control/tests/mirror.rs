@@ -12,29 +12,6 @@ use multiaxle_control::lower::{
 use multiaxle_control::{Controller, Measurements, MotorHealth};
 use proptest::prelude::*;
 
-/// The mirror image of `m`: wheel j and its partner j ^ 1 swap, lateral quantities negate.
-fn mirrored(m: &Measurements) -> Measurements {
-    let mut o = *m;
-    o.sideslip_rad = -m.sideslip_rad;
-    o.yaw_rate_rad_s = -m.yaw_rate_rad_s;
-    o.steer_rad = -m.steer_rad;
-    for j in 0..m.wheel_count {
-        let w = m.wheels[j ^ 1];
-        o.wheels[j] = w;
-        o.wheels[j].steer_rad = -w.steer_rad;
-        o.wheels[j].lateral_force_n = -w.lateral_force_n;
-    }
-    o
-}
-
-fn allocation(kind: usize) -> Allocation {
-    match kind {
-        0 => Allocation::RuleBased,
-        1 => Allocation::wls(),
-        _ => Allocation::wear_aware(0.05),
-    }
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(128))]
 
@@ -52,12 +29,8 @@ proptest! {
         failed in prop::option::of(0usize..16),
     ) {
         let mut p = example::eight_axle();
-        p.allocation = allocation(kind);
-        let mut m = cruise(&p, u);
-        steer_all(&p, &mut m, delta);
-        m.sideslip_rad = beta;
-        m.yaw_rate_rad_s = r;
-        m.drive_force_demand_n = demand;
+        p.allocation = allocation_kind(kind);
+        let mut m = driving(&p, u, delta, beta, r, demand);
         for (j, w) in m.wheels.iter_mut().take(16).enumerate() {
             w.normal_load_n *= loads[j];
             w.road_mu = mus[j];
@@ -119,7 +92,7 @@ fn wls_signs_follow_iso_lever_arms() {
         };
         let mut out = AllocationOutput::ZERO;
         let mut state = AllocationState::EMPTY;
-        let rep = allocation(kind).allocate(&input, &mut state, &mut out);
+        let rep = allocation_kind(kind).allocate(&input, &mut state, &mut out);
         assert!(!rep.saturated);
         for i in 0..n / 2 {
             let (left, right) = (out.force_n[2 * i], out.force_n[2 * i + 1]);

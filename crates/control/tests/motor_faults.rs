@@ -21,14 +21,6 @@ fn health() -> impl Strategy<Value = MotorHealth> {
     ]
 }
 
-fn allocation(kind: usize) -> Allocation {
-    match kind {
-        0 => Allocation::RuleBased,
-        1 => Allocation::wls(),
-        _ => Allocation::wear_aware(0.05),
-    }
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
@@ -46,13 +38,9 @@ proptest! {
         healths in prop::collection::vec(health(), 16),
     ) {
         let mut p = example::eight_axle();
-        p.allocation = allocation(kind);
+        p.allocation = allocation_kind(kind);
         let mut c = Controller::new(&p).unwrap();
-        let mut m = cruise(&p, u);
-        steer_all(&p, &mut m, delta);
-        m.sideslip_rad = beta;
-        m.yaw_rate_rad_s = r;
-        m.drive_force_demand_n = demand;
+        let mut m = driving(&p, u, delta, beta, r, demand);
         for (j, w) in m.wheels.iter_mut().take(16).enumerate() {
             w.spin_rad_s = spins[j];
             w.road_mu = mus[j];
@@ -90,7 +78,7 @@ proptest! {
     #[test]
     fn bad_health_data_give_safe_mode(kind in 0usize..3, j in 0usize..16, bad in 0usize..4) {
         let mut p = example::eight_axle();
-        p.allocation = allocation(kind);
+        p.allocation = allocation_kind(kind);
         let mut c = Controller::new(&p).unwrap();
         let mut m = cruise(&p, 20.0);
         m.drive_force_demand_n = 1e4;
@@ -294,7 +282,7 @@ fn undriven_wheels_never_get_torque() {
     let p0 = rear_driven_car();
     for kind in 0..3 {
         let mut p = p0;
-        p.allocation = allocation(kind);
+        p.allocation = allocation_kind(kind);
         let mut c = Controller::new(&p).unwrap();
         let mut m = cruise(&p, 15.0);
         steer_all(&p, &mut m, 0.1);

@@ -10,28 +10,11 @@ use multiaxle_control::{Controller, ControllerParams, Measurements, ReferenceMod
 use proptest::prelude::*;
 
 fn state(p: &ControllerParams, u: f64, delta: f64, beta: f64, r: f64, mu: f64) -> Measurements {
-    let mut m = cruise(p, u);
-    steer_all(p, &mut m, delta);
-    m.sideslip_rad = beta;
-    m.yaw_rate_rad_s = r;
-    m.drive_force_demand_n = 5e3;
+    let mut m = driving(p, u, delta, beta, r, 5e3);
     for w in m.wheels.iter_mut() {
         w.road_mu = mu;
     }
     m
-}
-
-fn mirror(m: &Measurements) -> Measurements {
-    let mut o = *m;
-    o.sideslip_rad = -m.sideslip_rad;
-    o.yaw_rate_rad_s = -m.yaw_rate_rad_s;
-    o.steer_rad = -m.steer_rad;
-    for j in 0..m.wheel_count {
-        o.wheels[j] = m.wheels[j ^ 1];
-        o.wheels[j].steer_rad = -o.wheels[j].steer_rad;
-        o.wheels[j].lateral_force_n = -o.wheels[j].lateral_force_n;
-    }
-    o
 }
 
 proptest! {
@@ -51,7 +34,7 @@ proptest! {
         for &(u, delta, beta, r) in &steps {
             let m = state(&p, u, delta, beta, r, mu);
             a.step(&m);
-            b.step(&mirror(&m));
+            b.step(&mirrored(&m));
             let (ua, ub) = (a.last_step().upper, b.last_step().upper);
             let r_max = margin * mu * GRAVITY_MPS2 / u.max(u_min);
             let b_max = (0.02 * mu * GRAVITY_MPS2).atan();

@@ -3,7 +3,7 @@
 
 use multiaxle_control::example::{self, AxleSpec};
 use multiaxle_control::lower::MotorEnvelope;
-use multiaxle_control::{ControllerParams, Measurements, MAX_WHEELS};
+use multiaxle_control::{Allocation, ControllerParams, Measurements, MAX_WHEELS};
 use proptest::prelude::*;
 
 /// A motor so strong nothing saturates.
@@ -109,5 +109,50 @@ pub fn steer_all(p: &ControllerParams, m: &mut Measurements, delta1: f64) {
     let ratios: Vec<f64> = p.vehicle.axles().iter().map(|a| a.steer_ratio).collect();
     for (w, wp) in m.wheels.iter_mut().zip(p.wheels()).take(MAX_WHEELS) {
         w.steer_rad = ratios[wp.axle] * delta1;
+    }
+}
+
+/// [`cruise`] at speed `u` \[m/s\] with every wheel steered for δ_1 = `delta` \[rad\]
+/// ([`steer_all`]), sideslip `beta` \[rad\], yaw rate `r` \[rad/s\] and the driver's drive-force
+/// demand `demand` \[N\].
+pub fn driving(
+    p: &ControllerParams,
+    u: f64,
+    delta: f64,
+    beta: f64,
+    r: f64,
+    demand: f64,
+) -> Measurements {
+    let mut m = cruise(p, u);
+    steer_all(p, &mut m, delta);
+    m.sideslip_rad = beta;
+    m.yaw_rate_rad_s = r;
+    m.drive_force_demand_n = demand;
+    m
+}
+
+/// The mirror image of `m` in the vehicle's x–z plane: wheel j and its partner j ^ 1 swap,
+/// lateral quantities (β, r, steering angles, lateral forces) change sign.
+pub fn mirrored(m: &Measurements) -> Measurements {
+    let mut o = *m;
+    o.sideslip_rad = -m.sideslip_rad;
+    o.yaw_rate_rad_s = -m.yaw_rate_rad_s;
+    o.steer_rad = -m.steer_rad;
+    for j in 0..m.wheel_count {
+        let w = m.wheels[j ^ 1];
+        o.wheels[j] = w;
+        o.wheels[j].steer_rad = -w.steer_rad;
+        o.wheels[j].lateral_force_n = -w.lateral_force_n;
+    }
+    o
+}
+
+/// The allocations the property tests draw from: 0 the rules, 1 WLS, else wear-aware WLS
+/// (weight 0.05).
+pub fn allocation_kind(kind: usize) -> Allocation {
+    match kind {
+        0 => Allocation::RuleBased,
+        1 => Allocation::wls(),
+        _ => Allocation::wear_aware(0.05),
     }
 }
