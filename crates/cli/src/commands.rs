@@ -1,5 +1,5 @@
-//! The subcommands' bodies. Each returns `Err(message)` for the user; `main` prints it and
-//! exits non-zero.
+//! The subcommands' bodies. Each returns its error for the user with the error's causes
+//! ([`CliError`]); `main` prints the chain and exits non-zero.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -8,19 +8,22 @@ use multiaxle_report::gains::{gains_table, parse_speed_range, write_gains};
 use multiaxle_vehicle::{Vehicle, BUILTINS, DEFAULT_PLANT_STEP_S, MAX_RATE_TIMES_STEP};
 
 /// `multiaxle gains`.
-pub fn gains(vehicle: &str, speeds: &str, out: &Path) -> Result<Vec<PathBuf>, String> {
-    let v = Vehicle::from_name_or_path(vehicle).map_err(|e| e.to_string())?;
+pub fn gains(
+    vehicle: &str,
+    speeds: &str,
+    out: &Path,
+) -> Result<Vec<PathBuf>, crate::error::CliError> {
+    let v = Vehicle::from_name_or_path(vehicle)?;
     // What a run would refuse is refused here too, naming the file and field, before the
     // gains are computed.
-    multiaxle_sim::assemble::check_buildable(vehicle, &v).map_err(|e| e.to_string())?;
+    multiaxle_sim::assemble::check_buildable(vehicle, &v)?;
     let speeds = parse_speed_range(speeds)?;
     let params =
         multiaxle_sim::assemble::controller_params(&v).map_err(|e| format!("{}: {e}", v.name()))?;
     let controller = multiaxle_control::Controller::new(&params)
-        .map_err(|e| format!("{}: controller: {e:?}", v.name()))?;
+        .map_err(|e| format!("{}: controller: {e}", v.name()))?;
     let rows = gains_table(&v.linear(), Some(&controller), &speeds);
-    let written =
-        write_gains(out, &rows, Some(&controller), v.name()).map_err(|e| e.to_string())?;
+    let written = write_gains(out, &rows, Some(&controller), v.name())?;
     for p in &written {
         println!("wrote {}", p.display());
     }
@@ -44,9 +47,9 @@ pub fn simulate(
     choice: &ControllerChoice,
     out: Option<&Path>,
     plant_step_s: Option<f64>,
-) -> Result<(), String> {
+) -> Result<(), crate::error::CliError> {
     use multiaxle_sim::assemble::{controller_params, DriveVariant};
-    use multiaxle_sim::run::{run_both_with_params, run_with_params, RunOptions};
+    use multiaxle_sim::run::RunOptions;
     let controller = choice.name;
     let single = if controller == "both" {
         "edrive"
@@ -57,118 +60,62 @@ pub fn simulate(
         .map_err(|e| format!("--controller/--reference/--wear-weight: {e}"))?;
     if let Some(h) = plant_step_s {
         if !(h.is_finite() && h > 0.0) {
-            return Err(format!(
-                "--plant-step: must be a positive number of seconds, got {h}"
-            ));
+            return Err(
+                format!("--plant-step: must be a positive number of seconds, got {h}").into(),
+            );
         }
     }
     let options = RunOptions {
         plant_step_s,
         ..RunOptions::default()
     };
-    let sc = multiaxle_scenario::Scenario::from_file(scenario).map_err(|e| e.to_string())?;
-    let v = Vehicle::from_name_or_path(vehicle).map_err(|e| e.to_string())?;
-    multiaxle_sim::assemble::check_buildable(vehicle, &v).map_err(|e| e.to_string())?;
-    let params = variant.apply(&controller_params(&v).map_err(|e| e.to_string())?);
+    let sc = multiaxle_scenario::Scenario::from_file(scenario)?;
+    let v = Vehicle::from_name_or_path(vehicle)?;
+    multiaxle_sim::assemble::check_buildable(vehicle, &v)?;
+    let params = variant.apply(&controller_params(&v)?);
     let target = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
     // The run's files are written into a fresh staging folder beside the target and moved
     // into place whole at the end (see `StagedDir`): a killed run never leaves a mix of new
     // and old files, and its leftovers are removed by the next run into the same folder.
-    let staged =
-        multiaxle_report::StagedDir::new(&target, "summary.json").map_err(|e| e.to_string())?;
+    let staged = multiaxle_report::StagedDir::new(&target, "summary.json")?;
     let dir = staged.path().to_path_buf();
     let bar = progress_bar(&format!("{} on {}", sc.name, v.name()));
     let mut tick = |f: f64| bar.set_position((f * 1000.0) as u64);
+    let job = SimJob {
+        sc: &sc,
+        v: &v,
+        params: &params,
+        options: &options,
+        dir: &dir,
+    };
     let mut written = Vec::new();
     let mut failures = Vec::new();
     let json = match controller {
-        "both" => {
-            let (e, m, c) = run_both_with_params(&sc, &v, &params, &options, &mut tick)
-                .map_err(|e| e.to_string())?;
-            bar.finish_and_clear();
-            written.extend(
-                multiaxle_report::run_outputs::write_run_files(&dir, &e, "edrive")
-                    .map_err(|e| e.to_string())?,
-            );
-            written.extend(
-                multiaxle_report::run_outputs::write_run_files(&dir, &m, "mdrive")
-                    .map_err(|e| e.to_string())?,
-            );
-            written.extend(
-                multiaxle_report::run_outputs::write_run_plots(
-                    &dir,
-                    &[("E-drive", &e), ("M-drive", &m)],
-                    &sc,
-                )
-                .map_err(|e| e.to_string())?,
-            );
-            for r in [&e, &m] {
-                if let multiaxle_sim::run::Outcome::Failed {
-                    kind,
-                    time_s,
-                    reason,
-                } = &r.summary.outcome
-                {
-                    let who = r.summary.controller.name();
-                    failures.push((
-                        *kind,
-                        format!("{who}: stopped at t = {time_s:.3} s: {reason}"),
-                    ));
-                }
-            }
-            println!(
-                "E-drive vs M-drive at the same speed: max yaw-rate error {:.4} vs {:.4} rad/s, max |β| {:.4} vs {:.4} rad, max lateral error {} → E-drive {}",
-                e.summary.max_yaw_rate_error_radps,
-                m.summary.max_yaw_rate_error_radps,
-                e.summary.max_abs_sideslip_rad,
-                m.summary.max_abs_sideslip_rad,
-                match (e.summary.max_lateral_error_m, m.summary.max_lateral_error_m) {
-                    (Some(a), Some(b)) => format!("{a:.3} vs {b:.3} m"),
-                    _ => "n/a (no path to follow)".into(),
-                },
-                if c.edrive_better { "better on every count" } else { "NOT better on every count (see summary.json)" }
-            );
-            serde_json::json!({ "edrive": e.summary, "mdrive": m.summary, "comparison": c })
-        }
-        _ => {
-            let kind = variant.kind;
-            let r = run_with_params(&sc, &v, &params, kind, &options, &mut tick)
-                .map_err(|e| e.to_string())?;
-            bar.finish_and_clear();
-            written.extend(
-                multiaxle_report::run_outputs::write_run_files(&dir, &r, "")
-                    .map_err(|e| e.to_string())?,
-            );
-            written.extend(
-                multiaxle_report::run_outputs::write_run_plots(&dir, &[(kind.name(), &r)], &sc)
-                    .map_err(|e| e.to_string())?,
-            );
-            if let multiaxle_sim::run::Outcome::Failed {
-                kind: failure,
-                time_s,
-                reason,
-            } = &r.summary.outcome
-            {
-                failures.push((*failure, format!("stopped at t = {time_s:.3} s: {reason}")));
-            }
-            serde_json::to_value(&r.summary).map_err(|e| e.to_string())?
-        }
+        "both" => simulate_both(&job, &mut tick, &bar, &mut written, &mut failures)?,
+        _ => simulate_one(
+            &job,
+            variant.kind,
+            &mut tick,
+            &bar,
+            &mut written,
+            &mut failures,
+        )?,
     };
     // The scenario file as run, so that a replay draws this run's course even if a file of
     // the same name elsewhere differs.
     let copy = dir.join("scenario.toml");
-    let source =
-        std::fs::read(scenario).map_err(|e| format!("{}: cannot read: {e}", scenario.display()))?;
-    multiaxle_report::write_atomic(&copy, &source).map_err(|e| e.to_string())?;
+    let source = std::fs::read(scenario)
+        .map_err(|e| crate::error::context(format!("{}: cannot read", scenario.display()), e))?;
+    multiaxle_report::write_atomic(&copy, &source)?;
     written.push(copy);
     let summary = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
-    multiaxle_report::write_atomic(&summary, text.as_bytes()).map_err(|e| e.to_string())?;
+    let text = serde_json::to_string_pretty(&json)?;
+    multiaxle_report::write_atomic(&summary, text.as_bytes())?;
     written.push(summary);
     let written: Vec<PathBuf> = written.iter().map(|p| staged.final_path(p)).collect();
-    staged.commit().map_err(|e| e.to_string())?;
+    staged.commit()?;
     for p in &written {
         println!("wrote {}", p.display());
     }
@@ -184,8 +131,104 @@ pub fn simulate(
     if numerical == 0 {
         Ok(())
     } else {
-        Err(format!("{numerical} run(s) stopped on a non-finite state; the summary says when and which state"))
+        Err(format!("{numerical} run(s) stopped on a non-finite state; the summary says when and which state").into())
     }
+}
+
+/// What the runs of one `simulate` call share: scenario, vehicle, controller parameters, run
+/// options and the staging folder the files go to.
+struct SimJob<'a> {
+    sc: &'a multiaxle_scenario::Scenario,
+    v: &'a Vehicle,
+    params: &'a multiaxle_control::ControllerParams,
+    options: &'a multiaxle_sim::run::RunOptions,
+    dir: &'a Path,
+}
+
+/// A run's early stop: its kind and the line `simulate` prints for it.
+type Failure = (multiaxle_sim::run::FailureKind, String);
+
+/// `simulate --controller both`: the E-drive run and the M-drive run at its speed, their
+/// files, plots and comparison line; returns the summary JSON.
+fn simulate_both(
+    job: &SimJob,
+    tick: &mut dyn FnMut(f64),
+    bar: &indicatif::ProgressBar,
+    written: &mut Vec<PathBuf>,
+    failures: &mut Vec<Failure>,
+) -> Result<serde_json::Value, crate::error::CliError> {
+    use multiaxle_sim::run::run_both_with_params;
+    let (e, m, c) = run_both_with_params(job.sc, job.v, job.params, job.options, tick)?;
+    bar.finish_and_clear();
+    written.extend(multiaxle_report::run_outputs::write_run_files(
+        job.dir, &e, "edrive",
+    )?);
+    written.extend(multiaxle_report::run_outputs::write_run_files(
+        job.dir, &m, "mdrive",
+    )?);
+    written.extend(multiaxle_report::run_outputs::write_run_plots(
+        job.dir,
+        &[("E-drive", &e), ("M-drive", &m)],
+        job.sc,
+    )?);
+    for r in [&e, &m] {
+        if let multiaxle_sim::run::Outcome::Failed {
+            kind,
+            time_s,
+            reason,
+        } = &r.summary.outcome
+        {
+            let who = r.summary.controller.name();
+            failures.push((
+                *kind,
+                format!("{who}: stopped at t = {time_s:.3} s: {reason}"),
+            ));
+        }
+    }
+    println!(
+        "E-drive vs M-drive at the same speed: max yaw-rate error {:.4} vs {:.4} rad/s, max |β| {:.4} vs {:.4} rad, max lateral error {} → E-drive {}",
+        e.summary.max_yaw_rate_error_radps,
+        m.summary.max_yaw_rate_error_radps,
+        e.summary.max_abs_sideslip_rad,
+        m.summary.max_abs_sideslip_rad,
+        match (e.summary.max_lateral_error_m, m.summary.max_lateral_error_m) {
+            (Some(a), Some(b)) => format!("{a:.3} vs {b:.3} m"),
+            _ => "n/a (no path to follow)".into(),
+        },
+        if c.edrive_better { "better on every count" } else { "NOT better on every count (see summary.json)" }
+    );
+    Ok(serde_json::json!({ "edrive": e.summary, "mdrive": m.summary, "comparison": c }))
+}
+
+/// `simulate` with one controller: the run, its files and plots; returns the summary JSON.
+fn simulate_one(
+    job: &SimJob,
+    kind: multiaxle_sim::run::ControllerKind,
+    tick: &mut dyn FnMut(f64),
+    bar: &indicatif::ProgressBar,
+    written: &mut Vec<PathBuf>,
+    failures: &mut Vec<Failure>,
+) -> Result<serde_json::Value, crate::error::CliError> {
+    use multiaxle_sim::run::run_with_params;
+    let r = run_with_params(job.sc, job.v, job.params, kind, job.options, tick)?;
+    bar.finish_and_clear();
+    written.extend(multiaxle_report::run_outputs::write_run_files(
+        job.dir, &r, "",
+    )?);
+    written.extend(multiaxle_report::run_outputs::write_run_plots(
+        job.dir,
+        &[(kind.name(), &r)],
+        job.sc,
+    )?);
+    if let multiaxle_sim::run::Outcome::Failed {
+        kind: failure,
+        time_s,
+        reason,
+    } = &r.summary.outcome
+    {
+        failures.push((*failure, format!("stopped at t = {time_s:.3} s: {reason}")));
+    }
+    Ok(serde_json::to_value(&r.summary)?)
 }
 
 /// A progress bar on a terminal; hidden when output is not a terminal.
@@ -359,7 +402,7 @@ fn curve_grid(args: &TireCurvesArgs) -> Result<multiaxle_tire::CurveGrid, String
 }
 
 /// `multiaxle tire curves`.
-pub fn tire_curves(args: &TireCurvesArgs) -> Result<(), String> {
+pub fn tire_curves(args: &TireCurvesArgs) -> Result<(), crate::error::CliError> {
     let grid = curve_grid(args)?;
     let (name, model) = load_tire(&args.tire)?;
     let friction = match (grid.mu, multiaxle_tire::mu_nominal(&model)) {
@@ -379,13 +422,11 @@ pub fn tire_curves(args: &TireCurvesArgs) -> Result<(), String> {
     }
     let points = multiaxle_tire::sweep_grid(&model, &args.fz, &grid);
     // Written whole into a staging folder and renamed into place, as `simulate` does.
-    let staged = multiaxle_report::StagedDir::new(&args.out, "tire_curves.csv")
-        .map_err(|e| e.to_string())?;
+    let staged = multiaxle_report::StagedDir::new(&args.out, "tire_curves.csv")?;
     let written =
-        multiaxle_report::tire_curves::write_curves(staged.path(), &points, &name, &friction)
-            .map_err(|e| e.to_string())?;
+        multiaxle_report::tire_curves::write_curves(staged.path(), &points, &name, &friction)?;
     let written: Vec<PathBuf> = written.iter().map(|p| staged.final_path(p)).collect();
-    staged.commit().map_err(|e| e.to_string())?;
+    staged.commit()?;
     for p in &written {
         println!("wrote {}", p.display());
     }
@@ -393,7 +434,7 @@ pub fn tire_curves(args: &TireCurvesArgs) -> Result<(), String> {
 }
 
 /// A tire by built-in name, TOML tire file or `.tir` file.
-fn load_tire(tire: &str) -> Result<(String, multiaxle_tire::Tire), String> {
+fn load_tire(tire: &str) -> Result<(String, multiaxle_tire::Tire), crate::error::CliError> {
     let path = Path::new(tire);
     if !path.exists() && !tire.ends_with(".toml") && !tire.ends_with(".tir") {
         let t = multiaxle_tire::builtin(tire).ok_or_else(|| {
@@ -416,8 +457,8 @@ fn load_tire(tire: &str) -> Result<(String, multiaxle_tire::Tire), String> {
         }
     } else {
         let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("{tire}: cannot read the file: {e}"))?;
-        multiaxle_vehicle::load::from_toml_str(tire, &text).map_err(|e| e.to_string())?
+            .map_err(|e| crate::error::context(format!("{tire}: cannot read the file"), e))?;
+        multiaxle_vehicle::load::from_toml_str(tire, &text)?
     };
     let model = spec.build(base).map_err(|e| format!("{tire}: {e}"))?;
     Ok((name, model))
@@ -434,9 +475,9 @@ pub const NEUTRAL_STABILITY_FACTOR_S2_PER_M2: f64 = 1e-7;
 pub const MODE_RATE_WARNING_SHARE: f64 = 0.7;
 
 /// `multiaxle vehicle check`.
-pub fn vehicle_check(file: &str) -> Result<(), String> {
-    let v = Vehicle::from_name_or_path(file).map_err(|e| e.to_string())?;
-    multiaxle_sim::assemble::check_buildable(file, &v).map_err(|e| e.to_string())?;
+pub fn vehicle_check(file: &str) -> Result<(), crate::error::CliError> {
+    let v = Vehicle::from_name_or_path(file)?;
+    multiaxle_sim::assemble::check_buildable(file, &v)?;
     print!("{}", describe(&v));
     if let Some(w) = mode_warning(&v) {
         eprintln!("warning: {file}: {w}");
@@ -460,7 +501,7 @@ pub fn mode_warning(v: &Vehicle) -> Option<String> {
 }
 
 /// `multiaxle vehicle show`.
-pub fn vehicle_show(name: Option<&str>) -> Result<(), String> {
+pub fn vehicle_show(name: Option<&str>) -> Result<(), crate::error::CliError> {
     match name {
         None => {
             println!("built-in vehicles (the first is the default):");
@@ -620,22 +661,21 @@ struct RunEntry {
 
 /// The runs of a run folder written by `simulate`, from its `summary.json`: one run, or the
 /// E-drive and M-drive runs of `--controller both`.
-fn run_entries(dir: &Path) -> Result<(serde_json::Value, Vec<RunEntry>), String> {
+fn run_entries(dir: &Path) -> Result<(serde_json::Value, Vec<RunEntry>), crate::error::CliError> {
     if !dir.is_dir() {
         return Err(format!(
             "{}: not a folder (expected a run folder written by `multiaxle simulate`)",
             dir.display()
-        ));
+        )
+        .into());
     }
     let path = dir.join("summary.json");
     let text = std::fs::read_to_string(&path).map_err(|e| {
-        format!(
-            "{}: cannot read: {e} (expected a run folder written by `multiaxle simulate`)",
-            path.display()
-        )
+        let what = "expected a run folder written by `multiaxle simulate`";
+        crate::error::context(format!("{}: cannot read ({what})", path.display()), e)
     })?;
     let json: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not valid JSON: {e}", path.display()))?;
+        .map_err(|e| crate::error::context(format!("{}: not valid JSON", path.display()), e))?;
     let runs = if json.get("edrive").is_some() && json.get("mdrive").is_some() {
         vec![
             RunEntry {
@@ -663,7 +703,7 @@ fn run_entries(dir: &Path) -> Result<(serde_json::Value, Vec<RunEntry>), String>
     let first = runs[0].summary.clone();
     for key in ["vehicle", "scenario"] {
         if !first[key].is_string() {
-            return Err(format!("{}: no `{key}` name", path.display()));
+            return Err(format!("{}: no `{key}` name", path.display()).into());
         }
     }
     Ok((first, runs))
@@ -677,9 +717,9 @@ fn replay_scenario(
     explicit: Option<&Path>,
     name: &str,
     dir: &Path,
-) -> Result<Option<multiaxle_scenario::Scenario>, String> {
+) -> Result<Option<multiaxle_scenario::Scenario>, crate::error::CliError> {
     if let Some(p) = explicit {
-        let sc = multiaxle_scenario::Scenario::from_file(p).map_err(|e| e.to_string())?;
+        let sc = multiaxle_scenario::Scenario::from_file(p)?;
         println!("scenario: {} (--scenario)", p.display());
         return Ok(Some(sc));
     }
@@ -707,7 +747,7 @@ fn replay_scenario(
     );
     match candidates.iter().find(|c| c.is_file()) {
         Some(p) => {
-            let sc = multiaxle_scenario::Scenario::from_file(p).map_err(|e| e.to_string())?;
+            let sc = multiaxle_scenario::Scenario::from_file(p)?;
             println!("scenario: {} (found by the name `{name}`)", p.display());
             Ok(Some(sc))
         }
@@ -724,7 +764,7 @@ pub fn replay(
     out: Option<&Path>,
     vehicle: Option<&str>,
     scenario: Option<&Path>,
-) -> Result<(), String> {
+) -> Result<(), crate::error::CliError> {
     use multiaxle_report::replay::{read_timeseries_csv, replay_html, write_replay, ReplayRun};
     let (first, entries) = run_entries(dir)?;
     let vehicle_name = vehicle.unwrap_or_else(|| first["vehicle"].as_str().unwrap_or_default());
@@ -782,7 +822,7 @@ pub fn replay(
     let path = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| dir.join("replay.html"));
-    write_replay(&path, &html).map_err(|e| e.to_string())?;
+    write_replay(&path, &html)?;
     println!(
         "wrote {} ({} kB); open it in a web browser",
         path.display(),

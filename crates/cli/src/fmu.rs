@@ -47,7 +47,7 @@ enum FmuCommand {
 }
 
 /// Runs `multiaxle fmu …`.
-pub fn run(args: &FmuArgs) -> Result<(), String> {
+pub fn run(args: &FmuArgs) -> Result<(), crate::error::CliError> {
     match &args.command {
         FmuCommand::Export {
             what,
@@ -82,11 +82,12 @@ pub fn run(args: &FmuArgs) -> Result<(), String> {
 }
 
 /// The FMU library: `MULTIAXLE_FMU_LIB`, else in `deps/` beside this executable or next to it.
-fn find_library() -> Result<PathBuf, String> {
+fn find_library() -> Result<PathBuf, crate::error::CliError> {
     if let Some(p) = std::env::var_os(LIB_ENV) {
         return Ok(PathBuf::from(p));
     }
-    let exe = std::env::current_exe().map_err(|e| format!("cannot locate this executable: {e}"))?;
+    let exe = std::env::current_exe()
+        .map_err(|e| crate::error::context("cannot locate this executable", e))?;
     let dir = exe.parent().unwrap_or(Path::new("."));
     let name = library_file_name();
     // deps/ first: cargo rebuilds the library there, and refreshes the copy beside the
@@ -106,4 +107,5 @@ fn find_library() -> Result<PathBuf, String> {
                 candidates[1].display()
             )
         })
+        .map_err(Into::into)
 }

@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod commands;
+mod error;
 mod fmu;
 mod paper;
 mod sweep;
@@ -123,9 +124,9 @@ enum VehicleCommand {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Paper(args) => paper::run(&args),
-        Command::Bench(args) => bench::run(&args),
+    let result: Result<(), error::CliError> = match cli.command {
+        Command::Paper(args) => paper::run(&args).map_err(Into::into),
+        Command::Bench(args) => bench::run(&args).map_err(Into::into),
         Command::Sweep(args) => sweep::run(&args),
         Command::Fmu(args) => fmu::run(&args),
         Command::Gains {
@@ -175,8 +176,8 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("error: {message}");
+        Err(e) => {
+            eprintln!("{}", error::report(&*e));
             ExitCode::from(2)
         }
     }

@@ -60,16 +60,16 @@ pub enum SweepCommand {
 }
 
 /// Runs `multiaxle sweep`.
-pub fn run(args: &SweepArgs) -> Result<(), String> {
+pub fn run(args: &SweepArgs) -> Result<(), crate::error::CliError> {
     if let Some(SweepCommand::Merge { dirs, out, check }) = &args.command {
         return merge(dirs, out, *check);
     }
     let Some(plan_path) = &args.plan else {
         return Err("give a plan file, or `merge DIR...`".into());
     };
-    let plan = Plan::from_file(plan_path).map_err(|e| e.to_string())?;
+    let plan = Plan::from_file(plan_path)?;
     let shard = match &args.shard {
-        Some(s) => Shard::parse(s).map_err(|e| e.to_string())?,
+        Some(s) => Shard::parse(s)?,
         None => Shard::ALL,
     };
     let out = args
@@ -102,7 +102,7 @@ pub fn run(args: &SweepArgs) -> Result<(), String> {
         bar.set_position(done as u64);
     });
     bar.finish_and_clear();
-    let report = report.map_err(|e| e.to_string())?;
+    let report = report?;
     if report.chunks_dropped > 0 {
         eprintln!(
             "note: {} index lines of {} were dropped (chunk file missing or damaged, or torn by a \
@@ -164,7 +164,7 @@ fn check(
     plan: &Plan,
     shard: Shard,
     out: &std::path::Path,
-) -> Result<(), String> {
+) -> Result<(), crate::error::CliError> {
     let runs = plan.run_count();
     let slice = shard.ids(runs).count();
     println!(
@@ -173,7 +173,7 @@ fn check(
         shard.index,
         shard.count
     );
-    match multiaxle_sweep::status(plan, out, shard).map_err(|e| e.to_string())? {
+    match multiaxle_sweep::status(plan, out, shard)? {
         None => println!("{}: nothing run yet", out.display()),
         Some(s) => {
             println!(
@@ -201,9 +201,13 @@ fn check(
 }
 
 /// `sweep merge DIR... [--check]`.
-fn merge(dirs: &[PathBuf], out: &std::path::Path, check: bool) -> Result<(), String> {
+fn merge(
+    dirs: &[PathBuf],
+    out: &std::path::Path,
+    check: bool,
+) -> Result<(), crate::error::CliError> {
     if check {
-        let c = multiaxle_sweep::merge_check(dirs).map_err(|e| e.to_string())?;
+        let c = multiaxle_sweep::merge_check(dirs)?;
         println!(
             "all {} runs of `{}` are in the {} folders ({} sources)",
             c.manifest.runs,
@@ -213,7 +217,7 @@ fn merge(dirs: &[PathBuf], out: &std::path::Path, check: bool) -> Result<(), Str
         );
         return Ok(());
     }
-    let (path, rows) = multiaxle_sweep::merge(dirs, out).map_err(|e| e.to_string())?;
+    let (path, rows) = multiaxle_sweep::merge(dirs, out)?;
     println!("wrote {} ({rows} runs)", path.display());
     Ok(())
 }

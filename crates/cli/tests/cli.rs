@@ -440,3 +440,56 @@ fn replay_of_a_scenario_with_a_relative_table_falls_back_with_a_note() {
     assert!(dir.join("replay.html").is_file());
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// An error with a cause prints `error: <message>` and then the cause on a `caused by:` line
+/// of its own (exit code 2 as for every error), here the JSON parser's error under the
+/// replay's message.
+#[test]
+fn an_error_with_a_cause_prints_the_chain() {
+    let dir = common::temp_dir("cli", "chain-json");
+    let summary = dir.join("summary.json");
+    std::fs::write(&summary, "{ not json").unwrap();
+    let o = multiaxle(&["replay", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let cause = serde_json::from_str::<serde_json::Value>("{ not json")
+        .unwrap_err()
+        .to_string();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        stderr.trim_end(),
+        format!(
+            "error: {}: not valid JSON\ncaused by: {cause}",
+            summary.display()
+        )
+    );
+}
+
+/// A library error that keeps its source (a sweep folder's unreadable description and the
+/// TOML parser's error) prints the source as its cause, and does not repeat it on the first
+/// line.
+#[test]
+fn a_library_error_prints_its_source_as_the_cause() {
+    let dir = common::temp_dir("cli", "chain-sweep");
+    let manifest = dir.join("sweep.toml");
+    std::fs::write(&manifest, "runs = [").unwrap();
+    let out = common::fresh_path("cli", "chain-sweep-out");
+    let o = multiaxle(&[
+        "sweep",
+        "merge",
+        dir.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(
+        lines.first().copied(),
+        Some(format!("error: {}: not a sweep description", manifest.display()).as_str()),
+        "{stderr}"
+    );
+    assert!(
+        lines.get(1).is_some_and(|l| l.starts_with("caused by: ")),
+        "{stderr}"
+    );
+}

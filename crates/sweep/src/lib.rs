@@ -28,19 +28,44 @@ pub use plan::{Plan, PlanError};
 pub use store::{FolderStatus, Manifest};
 
 /// Why a sweep could not be run or merged (a run that fails is a row, not an error).
+///
+/// A variant that wraps another error keeps it as its [`std::error::Error::source`] and does
+/// not repeat its text, so that the command line can print the cause on a line of its own.
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
     /// The plan file is wrong.
-    #[error("{0}")]
+    #[error(transparent)]
     Plan(#[from] PlanError),
     /// The output folder does not fit (another plan, missing runs, …).
     #[error("{0}")]
     Folder(String),
+    /// A file of the output folder is there but cannot be used; `source` says why (the I/O
+    /// error reading it, the TOML error parsing it).
+    #[error("{message}")]
+    FolderFile {
+        /// Which file, and what to do about it.
+        message: String,
+        /// The error reading or parsing the file.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync + 'static>,
+    },
     /// Reading or writing a file failed.
+    #[error("{}: cannot read or write the file", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The sweep description (`sweep.toml`) could not be written as TOML.
+    #[error("cannot write the sweep description as TOML")]
+    Manifest(#[source] toml::ser::Error),
+    /// A worker thread failed or ended before its runs were done (a bug).
     #[error("{0}")]
-    Io(String),
+    Worker(String),
     /// Writing an output file failed.
-    #[error("{0}")]
+    #[error(transparent)]
     Output(#[from] multiaxle_report::OutputError),
     /// Bad arguments (`--shard`, `--jobs`).
     #[error("{0}")]

@@ -400,7 +400,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(PathBuf, usize), SweepErro
             )));
         }
     }
-    let text = toml::to_string(&m).map_err(|e| SweepError::Io(e.to_string()))?;
+    let text = toml::to_string(&m).map_err(SweepError::Manifest)?;
     write_atomic(
         &out.join(MANIFEST),
         format!("# Written by `multiaxle sweep merge`; do not edit.\n{text}").as_bytes(),

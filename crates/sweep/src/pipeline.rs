@@ -184,14 +184,14 @@ fn write_in_order(
                 on_row();
             }
             Ok((p, Err(message))) => {
-                return Err(SweepError::Io(format!(
+                return Err(SweepError::Worker(format!(
                     "run {}: internal error (a bug; please report it): {message}",
                     todo[p]
                 )))
             }
             Err(RecvTimeoutError::Timeout) => {}
             Err(RecvTimeoutError::Disconnected) => {
-                return Err(SweepError::Io(
+                return Err(SweepError::Worker(
                     "the worker threads ended before every run was done".into(),
                 ))
             }
@@ -263,10 +263,16 @@ mod tests {
         };
         let e = run_in_chunks(&plan, &todo, 2, 1, chunking, &|| {}, &mut |_, _| {
             calls += 1;
-            Err(SweepError::Io("disk full".into()))
+            Err(SweepError::Io {
+                path: "chunk.csv".into(),
+                source: std::io::Error::other("disk full"),
+            })
         })
         .unwrap_err();
         assert_eq!(calls, 1);
-        assert!(e.to_string().contains("disk full"));
+        let SweepError::Io { source, .. } = e else {
+            panic!("not the commit's error: {e}")
+        };
+        assert_eq!(source.to_string(), "disk full");
     }
 }

@@ -114,7 +114,10 @@ pub fn fnv_of(bytes: &[u8]) -> u64 {
 }
 
 pub(crate) fn io_err(path: &Path, e: std::io::Error) -> SweepError {
-    SweepError::Io(format!("{}: {e}", path.display()))
+    SweepError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    }
 }
 
 /// A set of run ids of a plan, one bit per run (a million runs: 125 kB).
@@ -257,11 +260,10 @@ pub fn read_manifest(dir: &Path) -> Result<Option<Manifest>, SweepError> {
     let path = dir.join(MANIFEST);
     match std::fs::read_to_string(&path) {
         Ok(text) => toml::from_str(&text).map(Some).map_err(|e| {
-            SweepError::Folder(format!(
-                "{}: not a sweep description: {}",
-                path.display(),
-                e.message()
-            ))
+            SweepError::FolderFile {
+                message: format!("{}: not a sweep description", path.display()),
+                source: Box::new(e),
+            }
         }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(io_err(&path, e)),
@@ -354,7 +356,7 @@ pub fn prepare(dir: &Path, manifest: &Manifest, plan_text: &str) -> Result<(), S
             }
         }
         None => {
-            let text = toml::to_string(manifest).map_err(|e| SweepError::Io(e.to_string()))?;
+            let text = toml::to_string(manifest).map_err(SweepError::Manifest)?;
             write_atomic(&dir.join("plan.toml"), plan_text.as_bytes())?;
             write_atomic(
                 &dir.join(MANIFEST),
@@ -641,11 +643,14 @@ pub(crate) fn is_row_of(line: &str, id: usize) -> bool {
 pub fn read_chunk(dir: &Path, c: &Chunk, header: &str) -> Result<Vec<(usize, String)>, SweepError> {
     let path = dir.join(CHUNKS).join(c.file_name());
     let bytes = std::fs::read(&path).map_err(|e| {
-        SweepError::Folder(format!(
-            "{}: {e}; {INDEX} lists it: run the sweep on {} again to redo its runs",
-            path.display(),
-            dir.display()
-        ))
+        SweepError::FolderFile {
+            message: format!(
+                "{}: cannot be read; {INDEX} lists it: run the sweep on {} again to redo its runs",
+                path.display(),
+                dir.display()
+            ),
+            source: Box::new(e),
+        }
     })?;
     if bytes.len() as u64 != c.bytes || fnv_of(&bytes) != c.hash {
         return Err(SweepError::Folder(format!(
