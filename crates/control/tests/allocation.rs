@@ -80,7 +80,7 @@ proptest! {
         let Some(mut p) = v.params(HUGE_MOTOR) else { return Ok(()); };
         p.slip.enabled = false;
         let Ok(mut c) = Controller::new(&p) else { return Ok(()); };
-        let mut m = driving(&p, u, delta, beta, r, demand);
+        let m = driving(&p, u, delta, beta, r, demand);
         for _ in 0..3 {
             let t = c.step(&m);
             prop_assert!(!t.faults.contains(Faults::SATURATED));

@@ -7,9 +7,9 @@ mod common;
 use common::*;
 use multiaxle_control::example;
 use multiaxle_control::lower::{
-    Allocation, AllocationInput, AllocationOutput, AllocationState, InitialDistribution,
+    AllocationInput, AllocationOutput, AllocationState, InitialDistribution,
 };
-use multiaxle_control::{Controller, Measurements, MotorHealth};
+use multiaxle_control::{Controller, MotorHealth};
 use proptest::prelude::*;
 
 proptest! {

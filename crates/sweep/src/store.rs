@@ -259,12 +259,12 @@ pub fn chunk_name(first: usize, stride: usize, rows: usize) -> String {
 pub fn read_manifest(dir: &Path) -> Result<Option<Manifest>, SweepError> {
     let path = dir.join(MANIFEST);
     match std::fs::read_to_string(&path) {
-        Ok(text) => toml::from_str(&text).map(Some).map_err(|e| {
-            SweepError::FolderFile {
+        Ok(text) => toml::from_str(&text)
+            .map(Some)
+            .map_err(|e| SweepError::FolderFile {
                 message: format!("{}: not a sweep description", path.display()),
                 source: Box::new(e),
-            }
-        }),
+            }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(io_err(&path, e)),
     }
@@ -642,15 +642,13 @@ pub(crate) fn is_row_of(line: &str, id: usize) -> bool {
 /// fields. Returns its rows with their ids.
 pub fn read_chunk(dir: &Path, c: &Chunk, header: &str) -> Result<Vec<(usize, String)>, SweepError> {
     let path = dir.join(CHUNKS).join(c.file_name());
-    let bytes = std::fs::read(&path).map_err(|e| {
-        SweepError::FolderFile {
-            message: format!(
-                "{}: cannot be read; {INDEX} lists it: run the sweep on {} again to redo its runs",
-                path.display(),
-                dir.display()
-            ),
-            source: Box::new(e),
-        }
+    let bytes = std::fs::read(&path).map_err(|e| SweepError::FolderFile {
+        message: format!(
+            "{}: cannot be read; {INDEX} lists it: run the sweep on {} again to redo its runs",
+            path.display(),
+            dir.display()
+        ),
+        source: Box::new(e),
     })?;
     if bytes.len() as u64 != c.bytes || fnv_of(&bytes) != c.hash {
         return Err(SweepError::Folder(format!(
