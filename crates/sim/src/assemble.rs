@@ -5,7 +5,10 @@
 
 use multiaxle_control::lower::MotorEnvelope;
 use multiaxle_control::upper::LqrWeights;
-use multiaxle_control::{Allocation, ConfigError, ControllerParams, ReferenceModel, WheelParams};
+use multiaxle_control::allocation::ForceBound;
+use multiaxle_control::{
+    Allocation, ConfigError, ControllerParams, ReferenceModel, WheelParams, WlsSettings,
+};
 use multiaxle_vehicle::{MotorSpec, Vehicle};
 
 /// Why a controller could not be assembled.
@@ -73,7 +76,7 @@ pub struct DriveVariant {
 }
 
 /// The controller names [`DriveVariant::parse`] accepts, with what each is.
-pub const CONTROLLER_NAMES: [(&str, &str); 4] = [
+pub const CONTROLLER_NAMES: [(&str, &str); 5] = [
     (
         "edrive",
         "the paper's direct-yaw-moment controller with its rule-based allocation",
@@ -81,6 +84,11 @@ pub const CONTROLLER_NAMES: [(&str, &str); 4] = [
     (
         "edrive-wls",
         "the same with the optimal (weighted least squares) allocation",
+    ),
+    (
+        "edrive-wls-grip",
+        "the optimal allocation bounded by the motor and the whole grip mu Fz instead of the \
+         friction ellipse",
     ),
     (
         "edrive-wear",
@@ -112,6 +120,13 @@ impl DriveVariant {
         let (kind, allocation) = match controller {
             "edrive" => (ControllerKind::Edrive, Allocation::RuleBased),
             "edrive-wls" => (ControllerKind::Edrive, Allocation::wls()),
+            "edrive-wls-grip" => (
+                ControllerKind::Edrive,
+                Allocation::Wls(WlsSettings {
+                    bound: ForceBound::MotorAndGrip,
+                    ..WlsSettings::default()
+                }),
+            ),
             "edrive-wear" => {
                 let w = wear_weight.unwrap_or(DEFAULT_WEAR_WEIGHT);
                 if !(w.is_finite() && w >= 0.0) {
@@ -159,11 +174,13 @@ impl DriveVariant {
     }
 }
 
-/// Name of an allocation as written in `summary.json`: `rule_based`, `wls` or
-/// `wear_aware_wls` (a WLS with a wear weight > 0).
+/// Name of an allocation as written in `summary.json`: `rule_based`, `wls`, `wls_grip` (a
+/// WLS bounded by the whole grip, [`ForceBound::MotorAndGrip`]) or `wear_aware_wls` (a WLS
+/// with a wear weight > 0).
 pub fn allocation_name(a: &Allocation) -> &'static str {
     match a {
         Allocation::Wls(s) if s.wear_weight > 0.0 => "wear_aware_wls",
+        Allocation::Wls(s) if s.bound == ForceBound::MotorAndGrip => "wls_grip",
         Allocation::Wls(_) => "wls",
         _ => "rule_based",
     }

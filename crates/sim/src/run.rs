@@ -244,8 +244,8 @@ pub struct Summary {
     pub vehicle: String,
     /// Controller.
     pub controller: ControllerKind,
-    /// The E-drive's allocation: `rule_based` (the paper's), `wls` or `wear_aware_wls`
-    /// (for the M-drive: that of the E-drive whose reference judges it).
+    /// The E-drive's allocation: `rule_based` (the paper's), `wls`, `wls_grip` or
+    /// `wear_aware_wls` (for the M-drive: that of the E-drive whose reference judges it).
     pub allocation: String,
     /// The reference model the errors are measured against: `paper` or `friction_limited`.
     pub reference: String,
