@@ -6,7 +6,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use multiaxle_control::fuzzy::{FuzzyConfig, FuzzyVariable, Membership, MAX_SETS};
 use multiaxle_control::ControllerParams;
 use multiaxle_scenario::Scenario;
-use multiaxle_sim::assemble::controller_params;
+use multiaxle_sim::assemble::{controller_params, DriveVariant};
 use multiaxle_sim::run::{
     run_with_params, ControllerKind, FailureKind, Outcome, RunOptions, Summary,
 };
@@ -20,8 +20,11 @@ pub struct Inputs {
     pub vehicle: Vehicle,
     /// The scenario with the run's settings.
     pub scenario: Scenario,
-    /// Which drive.
+    /// Which drive (`variant.kind`).
     pub controller: ControllerKind,
+    /// The controller as named in the plan: the drive, the E-drive's allocation and its
+    /// reference model.
+    pub variant: DriveVariant,
     /// `None`: the fuzzy weight a; `Some(a)`: a fixed weight a \[–\].
     pub fixed_weight: Option<f64>,
 }
@@ -127,17 +130,17 @@ fn parse_table(label: &str, text: &str) -> Result<toml::Table, String> {
 /// order: a later setting of the same field wins).
 pub fn build_inputs(plan: &Plan, assignment: &[(Param, toml::Value)]) -> Result<Inputs, String> {
     let mut vehicle_edits = Vec::new();
-    let mut scenario_edits = Vec::new();
-    let mut controller = ControllerKind::Edrive;
+    let mut scenario_edits: Vec<(&str, toml::Value)> = Vec::new();
+    let mut controller = "edrive";
+    let mut reference = "paper";
     let mut fixed_weight = None;
+    let mut fault_set: Option<&str> = None;
+    let mut fault_fields = toml::Table::new();
     for (p, v) in assignment {
         match &p.target {
-            Target::Controller => {
-                controller = match v.as_str() {
-                    Some("mdrive") => ControllerKind::Mdrive,
-                    _ => ControllerKind::Edrive,
-                }
-            }
+            // The plan checked that these are strings of the right names.
+            Target::Controller => controller = v.as_str().unwrap_or(controller),
+            Target::Reference => reference = v.as_str().unwrap_or(reference),
             Target::Fuzzy => {
                 fixed_weight = match v {
                     toml::Value::Float(a) => Some(*a),
@@ -146,14 +149,19 @@ pub fn build_inputs(plan: &Plan, assignment: &[(Param, toml::Value)]) -> Result<
                 }
             }
             Target::SpeedKmh => {
-                scenario_edits.push(("initial_speed_kmh", v));
-                scenario_edits.push(("target_speed_kmh", v));
+                scenario_edits.push(("initial_speed_kmh", v.clone()));
+                scenario_edits.push(("target_speed_kmh", v.clone()));
             }
-            Target::Mu => scenario_edits.push(("road.mu", v)),
+            Target::Mu => scenario_edits.push(("road.mu", v.clone())),
+            Target::Faults => fault_set = v.as_str(),
+            Target::Fault(f) => {
+                fault_fields.insert(f.key().into(), v.clone());
+            }
             Target::Vehicle(path) => vehicle_edits.push((path.as_str(), v)),
-            Target::Scenario(path) => scenario_edits.push((path.as_str(), v)),
+            Target::Scenario(path) => scenario_edits.push((path.as_str(), v.clone())),
         }
     }
+    let variant = DriveVariant::parse(controller, reference, None)?;
     let vehicle = {
         let src = &plan.vehicle;
         if vehicle_edits.is_empty() {
@@ -168,6 +176,10 @@ pub fn build_inputs(plan: &Plan, assignment: &[(Param, toml::Value)]) -> Result<
         }
         .map_err(|e| e.to_string())?
     };
+    if let Some(set) = fault_set {
+        let events = fault_events(set, &fault_fields, 2 * vehicle.axles.len())?;
+        scenario_edits.push(("faults", events));
+    }
     let scenario = {
         let src = &plan.scenario;
         if scenario_edits.is_empty() {
@@ -175,7 +187,7 @@ pub fn build_inputs(plan: &Plan, assignment: &[(Param, toml::Value)]) -> Result<
         } else {
             let mut t = parse_table(&src.label, &src.text)?;
             for (path, v) in scenario_edits {
-                set_path(&mut t, path, v.clone())?;
+                set_path(&mut t, path, v)?;
             }
             let text = toml::to_string(&t).map_err(|e| e.to_string())?;
             Scenario::from_source(&src.label, &text, &src.base_dir)
@@ -185,9 +197,40 @@ pub fn build_inputs(plan: &Plan, assignment: &[(Param, toml::Value)]) -> Result<
     Ok(Inputs {
         vehicle,
         scenario,
-        controller,
+        controller: variant.kind,
+        variant,
         fixed_weight,
     })
+}
+
+/// The scenario's `[[faults]]` array for fault set `set` on a vehicle of `wheels` wheels: one
+/// event per wheel, each with the `fault.*` fields of the run (the scenario reader then
+/// checks them as it checks a file's).
+fn fault_events(set: &str, fields: &toml::Table, wheels: usize) -> Result<toml::Value, String> {
+    let indices = crate::plan::parse_fault_set(set)?;
+    if !indices.is_empty() && !fields.contains_key("at_s") {
+        return Err(format!(
+            "fault set `{set}` needs `fault.at_s`, the time of its faults [s]"
+        ));
+    }
+    let mut events = Vec::with_capacity(indices.len());
+    for w in indices {
+        let label = multiaxle_sim::signals::wheel_label(w);
+        if w >= wheels {
+            return Err(format!(
+                "fault set `{set}`: wheel `{label}` is not on the vehicle, which has {} axles \
+                 (wheels 1l to {}r)",
+                wheels / 2,
+                wheels / 2
+            ));
+        }
+        let mut e = toml::Table::new();
+        e.insert("wheel".into(), toml::Value::String(label));
+        e.insert("kind".into(), toml::Value::String("zero_torque".into()));
+        e.extend(fields.iter().map(|(k, v)| (k.clone(), v.clone())));
+        events.push(toml::Value::Table(e));
+    }
+    Ok(toml::Value::Array(events))
 }
 
 /// A fuzzy table whose single rule always fires one set symmetric about `a` \[–\], so the
@@ -207,9 +250,12 @@ pub fn fixed_weight_fuzzy(a: f64) -> FuzzyConfig {
     }
 }
 
-/// The controller parameters of a run: the vehicle file's, with the fixed weight if asked.
+/// The controller parameters of a run: the vehicle file's, with the plan's allocation and
+/// reference and the fixed weight if asked.
 pub fn params_of(inputs: &Inputs) -> Result<ControllerParams, String> {
-    let mut p = controller_params(&inputs.vehicle).map_err(|e| e.to_string())?;
+    let mut p = inputs
+        .variant
+        .apply(&controller_params(&inputs.vehicle).map_err(|e| e.to_string())?);
     if let Some(a) = inputs.fixed_weight {
         p.upper.fuzzy = fixed_weight_fuzzy(a);
     }

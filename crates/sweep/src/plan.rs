@@ -32,10 +32,33 @@
 //! min = 30000.0
 //! max = 42000.0
 //! ```
+//!
+//! Motor faults: a `faults` parameter names the wheels whose motors fail in a run, as a fault
+//! set: `"none"` or wheel labels joined by `+` (`"3l"`, `"3l+5r"`; axle from the front, then
+//! l or r). It replaces the base scenario's `[[faults]]`. Its values are listed, or written
+//! as `combinations = [0, 1, 2]`: every set of 0 (`"none"`), 1 and 2 of the base vehicle's
+//! wheels, in the order of [`fault_combinations`]. The `fault.*` settings give every event of
+//! the set the scenario `[[faults]]` field of that name (`fault.at_s` is required; `fault.kind`
+//! defaults to `"zero_torque"`; `fault.fraction` for `"derated"`; `fault.detected` defaults to
+//! true).
+//!
+//! ```toml
+//! [fixed]
+//! "fault.at_s" = 4.87
+//!
+//! [[grid]]
+//! param = "controller"                          # any controller name of `multiaxle simulate`
+//! values = ["edrive", "edrive-wls"]
+//!
+//! [[grid]]
+//! param = "faults"
+//! combinations = [0, 1, 2]                      # 1 + 16 + 120 sets on the 8-axle vehicle
+//! ```
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use multiaxle_sim::assemble::{CONTROLLER_NAMES, REFERENCE_NAMES};
 use multiaxle_vehicle::{load::from_toml_str, FileError, BUILTINS};
 use serde::Deserialize;
 
@@ -74,6 +97,8 @@ struct GridAxisFile {
     start: Option<f64>,
     stop: Option<f64>,
     step: Option<f64>,
+    /// `faults` only: every fault set of these sizes (see [`fault_combinations`]).
+    combinations: Option<Vec<usize>>,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -120,18 +145,50 @@ pub enum Scale {
 /// What a parameter name refers to.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Target {
-    /// `controller`: `"edrive"` or `"mdrive"`.
+    /// `controller`: a name of [`CONTROLLER_NAMES`] (`"edrive"`, `"edrive-wls"`, …).
     Controller,
+    /// `reference`: the E-drive's reference model, a name of [`REFERENCE_NAMES`].
+    Reference,
     /// `fuzzy`: `"on"` (the fuzzy weight a), or a number: a fixed weight a in \[0, 1\].
     Fuzzy,
     /// `speed_kmh`: the scenario's initial and target speed \[km/h\].
     SpeedKmh,
     /// `mu`: the scenario's uniform road friction `road.mu` \[–\].
     Mu,
+    /// `faults`: the wheels whose motors fail, as a fault set ([`parse_fault_set`]); it
+    /// replaces the scenario's `[[faults]]`.
+    Faults,
+    /// `fault.FIELD`: how the motors of the fault set fail.
+    Fault(FaultSetting),
     /// `vehicle.PATH`: a field of the vehicle file, e.g. `body.mass_kg`.
     Vehicle(String),
     /// `scenario.PATH`: a field of the scenario file, e.g. `duration_s`.
     Scenario(String),
+}
+
+/// A field of every fault event of a run's fault set (the scenario's `[[faults]]` fields).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FaultSetting {
+    /// `fault.at_s`: scenario time of the faults \[s\].
+    AtS,
+    /// `fault.kind`: `"zero_torque"` (default), `"stuck"` or `"derated"`.
+    Kind,
+    /// `fault.fraction`: a derated motor's share of its envelope left, in \[0, 1) \[–\].
+    Fraction,
+    /// `fault.detected`: whether the controller is told (default `true`).
+    Detected,
+}
+
+impl FaultSetting {
+    /// The field's name in a scenario's `[[faults]]` entry.
+    pub fn key(self) -> &'static str {
+        match self {
+            FaultSetting::AtS => "at_s",
+            FaultSetting::Kind => "kind",
+            FaultSetting::Fraction => "fraction",
+            FaultSetting::Detected => "detected",
+        }
+    }
 }
 
 impl Target {
@@ -148,9 +205,15 @@ impl Target {
         };
         match name {
             "controller" => Some(Self::Controller),
+            "reference" => Some(Self::Reference),
             "fuzzy" => Some(Self::Fuzzy),
             "speed_kmh" => Some(Self::SpeedKmh),
             "mu" => Some(Self::Mu),
+            "faults" => Some(Self::Faults),
+            "fault.at_s" => Some(Self::Fault(FaultSetting::AtS)),
+            "fault.kind" => Some(Self::Fault(FaultSetting::Kind)),
+            "fault.fraction" => Some(Self::Fault(FaultSetting::Fraction)),
+            "fault.detected" => Some(Self::Fault(FaultSetting::Detected)),
             _ => {
                 if let Some(p) = name.strip_prefix("vehicle.") {
                     path_ok(p).then(|| Self::Vehicle(p.to_string()))
@@ -161,6 +224,17 @@ impl Target {
                 }
             }
         }
+    }
+
+    /// Whether its values can be numbers drawn from a range (`[sample]`).
+    fn is_numeric(&self) -> bool {
+        !matches!(
+            self,
+            Target::Controller
+                | Target::Reference
+                | Target::Faults
+                | Target::Fault(FaultSetting::Kind | FaultSetting::Detected)
+        )
     }
 }
 
@@ -254,147 +328,20 @@ impl Plan {
     /// Parses and checks the text of plan `file`; `base_dir` resolves its relative paths.
     pub fn from_source(file: &str, text: &str, base_dir: &Path) -> Result<Self, PlanError> {
         let f: PlanFile = from_toml_str(file, text)?;
-        let err = |field: &str, message: String| FileError::at(file, text, field, message);
-        multiaxle_scenario::check_file_name(&f.name).map_err(|m| err("name", m))?;
+        let cx = Ctx { file, text };
+        multiaxle_scenario::check_file_name(&f.name).map_err(|m| cx.err("name", m))?;
 
-        let vehicle = vehicle_source(&f.vehicle, base_dir).map_err(|m| err("vehicle", m))?;
-        let scenario = read_source(&base_dir.join(&f.scenario)).map_err(|m| err("scenario", m))?;
+        let vehicle = vehicle_source(&f.vehicle, base_dir).map_err(|m| cx.err("vehicle", m))?;
+        let scenario =
+            read_source(&base_dir.join(&f.scenario)).map_err(|m| cx.err("scenario", m))?;
 
-        let param = |field: &str, name: &str| -> Result<Param, PlanError> {
-            Target::parse(name)
-                .map(|target| Param {
-                    name: name.to_string(),
-                    target,
-                })
-                .ok_or_else(|| {
-                    err(
-                        field,
-                        format!(
-                            "unknown parameter `{name}`: use `controller`, `fuzzy`, `speed_kmh`, \
-                             `mu`, `vehicle.FIELD` (e.g. `vehicle.body.mass_kg`) or \
-                             `scenario.FIELD` (e.g. `scenario.road.mu`)"
-                        ),
-                    )
-                })
-        };
-
-        let mut fixed = Vec::new();
-        for (name, value) in &f.fixed {
-            let field = format!("fixed.{name}");
-            let p = param(&field, name)?;
-            check_value(&p.target, value).map_err(|m| err(&field, m))?;
-            fixed.push((p, value.clone()));
-        }
-
+        let fixed = cx.fixed_settings(&f.fixed)?;
         let mut seen: Vec<String> = Vec::new();
-        let mut grid = Vec::new();
-        for (i, g) in f.grid.iter().enumerate() {
-            let p = param(&format!("grid[{i}].param"), &g.param)?;
-            if seen.contains(&g.param) {
-                return Err(err(
-                    &format!("grid[{i}].param"),
-                    format!("parameter `{}` is varied twice", g.param),
-                ));
-            }
-            seen.push(g.param.clone());
-            let values =
-                grid_values(g).map_err(|(field, m)| err(&format!("grid[{i}]{field}"), m))?;
-            for (j, v) in values.iter().enumerate() {
-                let field = if g.values.is_some() {
-                    format!("grid[{i}].values[{j}]")
-                } else {
-                    format!("grid[{i}].start")
-                };
-                check_value(&p.target, v).map_err(|m| err(&field, m))?;
-            }
-            grid.push(GridAxis {
-                param: p,
-                values,
-                listed: g.values.is_some(),
-            });
-        }
-
-        let mut sampled = Vec::new();
-        let mut samples = vec![Vec::new()];
-        if let Some(s) = &f.sample {
-            if s.n == 0 {
-                return Err(err("sample.n", "must be at least 1".into()));
-            }
-            // Checked before drawing: the samples are held in memory.
-            let grid_runs = grid
-                .iter()
-                .try_fold(s.n, |n: usize, g: &GridAxis| n.checked_mul(g.values.len()));
-            if grid_runs.is_none_or(|n| n > MAX_RUNS) {
-                return Err(err(
-                    "sample.n",
-                    format!(
-                        "{} samples (times the grid) make more than {MAX_RUNS} runs; split the plan",
-                        s.n
-                    ),
-                ));
-            }
-            if s.ranges.is_empty() {
-                return Err(err(
-                    "sample.ranges",
-                    "give at least one range ([[sample.ranges]] with param, min, max)".into(),
-                ));
-            }
-            for (i, r) in s.ranges.iter().enumerate() {
-                let field = format!("sample.ranges[{i}]");
-                let p = param(&format!("{field}.param"), &r.param)?;
-                if seen.contains(&r.param) {
-                    return Err(err(
-                        &format!("{field}.param"),
-                        format!("parameter `{}` is varied twice", r.param),
-                    ));
-                }
-                seen.push(r.param.clone());
-                if matches!(p.target, Target::Controller) {
-                    return Err(err(
-                        &format!("{field}.param"),
-                        "`controller` cannot be sampled; put it in a [[grid]]".into(),
-                    ));
-                }
-                if !(r.min.is_finite() && r.max.is_finite() && r.min < r.max) {
-                    return Err(err(
-                        &format!("{field}.max"),
-                        format!("need finite min < max, got [{}, {}]", r.min, r.max),
-                    ));
-                }
-                if r.scale == Scale::Log && r.min <= 0.0 {
-                    return Err(err(
-                        &format!("{field}.min"),
-                        format!("a log scale needs min > 0, got {}", r.min),
-                    ));
-                }
-                for (end, v) in [("min", r.min), ("max", r.max)] {
-                    check_value(&p.target, &toml::Value::Float(v))
-                        .map_err(|m| err(&format!("{field}.{end}"), m))?;
-                }
-                sampled.push(SampledParam {
-                    param: p,
-                    min: r.min,
-                    max: r.max,
-                    scale: r.scale,
-                });
-            }
-            let unit = match s.method {
-                SampleMethod::Random => uniform(s.n, sampled.len(), s.seed),
-                SampleMethod::LatinHypercube => latin_hypercube(s.n, sampled.len(), s.seed),
-            };
-            samples = unit
-                .iter()
-                .map(|u| {
-                    u.iter()
-                        .zip(&sampled)
-                        .map(|(&x, p)| match p.scale {
-                            Scale::Linear => p.min + x * (p.max - p.min),
-                            Scale::Log => (p.min.ln() + x * (p.max.ln() - p.min.ln())).exp(),
-                        })
-                        .collect()
-                })
-                .collect();
-        }
+        let grid = cx.grid_axes(&f.grid, &vehicle, &mut seen)?;
+        let (sampled, samples) = match &f.sample {
+            Some(s) => cx.sampled_params(s, &grid, &mut seen)?,
+            None => (Vec::new(), vec![Vec::new()]),
+        };
 
         let count = grid
             .iter()
@@ -402,7 +349,7 @@ impl Plan {
         match count {
             Some(n) if n <= MAX_RUNS => {}
             _ => {
-                return Err(err(
+                return Err(cx.err(
                     "grid",
                     format!("the plan has more than {MAX_RUNS} runs; split it into several plans"),
                 ))
@@ -421,8 +368,73 @@ impl Plan {
             sampled,
             samples,
         };
-        plan.check_inputs(&err)?;
+        plan.check_fault_settings(&cx)?;
+        plan.check_inputs(&|field, m| cx.err(field, m))?;
         Ok(plan)
+    }
+
+    /// A `fault.*` setting is only meaningful with a `faults` parameter, and a fault set needs
+    /// its time: refused here rather than silently unused or failing every row.
+    fn check_fault_settings(&self, cx: &Ctx) -> Result<(), PlanError> {
+        let params: Vec<(String, &Param)> = self
+            .fixed
+            .iter()
+            .map(|(p, _)| (format!("fixed.{}", p.name), p))
+            .chain(
+                self.grid
+                    .iter()
+                    .enumerate()
+                    .map(|(i, g)| (format!("grid[{i}].param"), &g.param)),
+            )
+            .chain(
+                self.sampled
+                    .iter()
+                    .enumerate()
+                    .map(|(i, s)| (format!("sample.ranges[{i}].param"), &s.param)),
+            )
+            .collect();
+        let has = |t: &Target| params.iter().any(|(_, p)| &p.target == t);
+        if !has(&Target::Faults) {
+            if let Some((field, p)) = params
+                .iter()
+                .find(|(_, p)| matches!(p.target, Target::Fault(_)))
+            {
+                return Err(cx.err(
+                    field,
+                    format!(
+                        "`{}` sets the plan's motor faults, but no `faults` parameter says which \
+                         wheels fail; add one (e.g. `[[grid]] param = \"faults\"`)",
+                        p.name
+                    ),
+                ));
+            }
+            return Ok(());
+        }
+        let any_fault = self
+            .fixed
+            .iter()
+            .filter(|(p, _)| p.target == Target::Faults)
+            .map(|(_, v)| v)
+            .chain(
+                self.grid
+                    .iter()
+                    .filter(|g| g.param.target == Target::Faults)
+                    .flat_map(|g| &g.values),
+            )
+            .any(|v| v.as_str() != Some(NO_FAULTS));
+        if any_fault && !has(&Target::Fault(FaultSetting::AtS)) {
+            let (field, _) = params
+                .iter()
+                .find(|(_, p)| p.target == Target::Faults)
+                .expect("a faults parameter was found above");
+            return Err(cx.err(
+                field,
+                "a fault set needs the time of its faults: add `\"fault.at_s\" = T` (scenario \
+                 time [s]) to [fixed]"
+                    .into(),
+            ));
+        }
+        Ok(())
     }
 
     /// Builds the vehicle and scenario of run 0, and of each grid value and each sampled
@@ -544,6 +556,299 @@ impl Plan {
     }
 }
 
+/// The plan file being read, for its errors.
+struct Ctx<'a> {
+    file: &'a str,
+    text: &'a str,
+}
+
+impl Ctx<'_> {
+    /// An error at plan field `field`, with its line and column.
+    fn err(&self, field: &str, message: String) -> PlanError {
+        FileError::at(self.file, self.text, field, message)
+    }
+
+    /// The parameter called `name`, written at plan field `field`.
+    fn param(&self, field: &str, name: &str) -> Result<Param, PlanError> {
+        Target::parse(name)
+            .map(|target| Param {
+                name: name.to_string(),
+                target,
+            })
+            .ok_or_else(|| {
+                self.err(
+                    field,
+                    format!(
+                        "unknown parameter `{name}`: use `controller`, `reference`, `fuzzy`, \
+                         `speed_kmh`, `mu`, `faults`, `fault.at_s`, `fault.kind`, \
+                         `fault.fraction`, `fault.detected`, `vehicle.FIELD` (e.g. \
+                         `vehicle.body.mass_kg`) or `scenario.FIELD` (e.g. `scenario.road.mu`)"
+                    ),
+                )
+            })
+    }
+
+    /// The `[fixed]` settings, in name order.
+    fn fixed_settings(
+        &self,
+        fixed: &BTreeMap<String, toml::Value>,
+    ) -> Result<Vec<(Param, toml::Value)>, PlanError> {
+        let mut out = Vec::new();
+        for (name, value) in fixed {
+            let field = format!("fixed.{name}");
+            let p = self.param(&field, name)?;
+            check_value(&p.target, value).map_err(|m| self.err(&field, m))?;
+            out.push((p, value.clone()));
+        }
+        Ok(out)
+    }
+
+    /// The `[[grid]]` axes; `vehicle` gives the wheels of a `combinations` axis, `seen` the
+    /// names already varied.
+    fn grid_axes(
+        &self,
+        axes: &[GridAxisFile],
+        vehicle: &Source,
+        seen: &mut Vec<String>,
+    ) -> Result<Vec<GridAxis>, PlanError> {
+        let mut grid = Vec::new();
+        for (i, g) in axes.iter().enumerate() {
+            let p = self.param(&format!("grid[{i}].param"), &g.param)?;
+            if seen.contains(&g.param) {
+                return Err(self.err(
+                    &format!("grid[{i}].param"),
+                    format!("parameter `{}` is varied twice", g.param),
+                ));
+            }
+            seen.push(g.param.clone());
+            let values = match &g.combinations {
+                Some(sizes) => {
+                    let field = format!("grid[{i}].combinations");
+                    if p.target != Target::Faults || g.values.is_some() || g.start.is_some() {
+                        return Err(self.err(
+                            &field,
+                            "`combinations` is for `param = \"faults\"` alone, without \
+                             `values` or a range"
+                                .into(),
+                        ));
+                    }
+                    let wheels = wheel_count(vehicle).map_err(|m| self.err(&field, m))?;
+                    fault_combinations(wheels, sizes).map_err(|m| self.err(&field, m))?
+                }
+                None => {
+                    grid_values(g).map_err(|(field, m)| self.err(&format!("grid[{i}]{field}"), m))?
+                }
+            };
+            for (j, v) in values.iter().enumerate() {
+                let field = if g.values.is_some() {
+                    format!("grid[{i}].values[{j}]")
+                } else {
+                    format!("grid[{i}]")
+                };
+                check_value(&p.target, v).map_err(|m| self.err(&field, m))?;
+            }
+            grid.push(GridAxis {
+                param: p,
+                values,
+                listed: g.values.is_some(),
+            });
+        }
+        Ok(grid)
+    }
+
+    /// The `[sample]` section: its parameters and the drawn samples.
+    #[allow(clippy::type_complexity)]
+    fn sampled_params(
+        &self,
+        s: &SampleFile,
+        grid: &[GridAxis],
+        seen: &mut Vec<String>,
+    ) -> Result<(Vec<SampledParam>, Vec<Vec<f64>>), PlanError> {
+        if s.n == 0 {
+            return Err(self.err("sample.n", "must be at least 1".into()));
+        }
+        // Checked before drawing: the samples are held in memory.
+        let grid_runs = grid
+            .iter()
+            .try_fold(s.n, |n: usize, g: &GridAxis| n.checked_mul(g.values.len()));
+        if grid_runs.is_none_or(|n| n > MAX_RUNS) {
+            return Err(self.err(
+                "sample.n",
+                format!(
+                    "{} samples (times the grid) make more than {MAX_RUNS} runs; split the plan",
+                    s.n
+                ),
+            ));
+        }
+        if s.ranges.is_empty() {
+            return Err(self.err(
+                "sample.ranges",
+                "give at least one range ([[sample.ranges]] with param, min, max)".into(),
+            ));
+        }
+        let mut sampled = Vec::new();
+        for (i, r) in s.ranges.iter().enumerate() {
+            sampled.push(self.sampled_param(i, r, seen)?);
+        }
+        let unit = match s.method {
+            SampleMethod::Random => uniform(s.n, sampled.len(), s.seed),
+            SampleMethod::LatinHypercube => latin_hypercube(s.n, sampled.len(), s.seed),
+        };
+        let samples = unit
+            .iter()
+            .map(|u| {
+                u.iter()
+                    .zip(&sampled)
+                    .map(|(&x, p)| match p.scale {
+                        Scale::Linear => p.min + x * (p.max - p.min),
+                        Scale::Log => (p.min.ln() + x * (p.max.ln() - p.min.ln())).exp(),
+                    })
+                    .collect()
+            })
+            .collect();
+        Ok((sampled, samples))
+    }
+
+    /// Range `i` of `[sample]`.
+    fn sampled_param(
+        &self,
+        i: usize,
+        r: &RangeFile,
+        seen: &mut Vec<String>,
+    ) -> Result<SampledParam, PlanError> {
+        let field = format!("sample.ranges[{i}]");
+        let p = self.param(&format!("{field}.param"), &r.param)?;
+        if seen.contains(&r.param) {
+            return Err(self.err(
+                &format!("{field}.param"),
+                format!("parameter `{}` is varied twice", r.param),
+            ));
+        }
+        seen.push(r.param.clone());
+        if !p.target.is_numeric() {
+            return Err(self.err(
+                &format!("{field}.param"),
+                format!(
+                    "`{}` is not a number and cannot be sampled; put it in a [[grid]]",
+                    r.param
+                ),
+            ));
+        }
+        if !(r.min.is_finite() && r.max.is_finite() && r.min < r.max) {
+            return Err(self.err(
+                &format!("{field}.max"),
+                format!("need finite min < max, got [{}, {}]", r.min, r.max),
+            ));
+        }
+        if r.scale == Scale::Log && r.min <= 0.0 {
+            return Err(self.err(
+                &format!("{field}.min"),
+                format!("a log scale needs min > 0, got {}", r.min),
+            ));
+        }
+        for (end, v) in [("min", r.min), ("max", r.max)] {
+            check_value(&p.target, &toml::Value::Float(v))
+                .map_err(|m| self.err(&format!("{field}.{end}"), m))?;
+        }
+        Ok(SampledParam {
+            param: p,
+            min: r.min,
+            max: r.max,
+            scale: r.scale,
+        })
+    }
+}
+
+/// The fault set without a failed motor.
+pub const NO_FAULTS: &str = "none";
+
+/// The wheel indices (0 = 1l, 1 = 1r, 2 = 2l, …) of a fault set as written in a plan:
+/// [`NO_FAULTS`], or wheel labels joined by `+` (`"3l"`, `"3l+5r"`), each at most once.
+pub fn parse_fault_set(set: &str) -> Result<Vec<usize>, String> {
+    if set == NO_FAULTS {
+        return Ok(Vec::new());
+    }
+    let mut wheels: Vec<usize> = Vec::new();
+    for label in set.split('+') {
+        let w = multiaxle_scenario::faults::parse_wheel_label(label)
+            .map_err(|m| format!("fault set `{set}`: {m}"))?;
+        if wheels.contains(&w) {
+            return Err(format!(
+                "fault set `{set}`: wheel `{}` is named twice",
+                label.trim()
+            ));
+        }
+        wheels.push(w);
+    }
+    Ok(wheels)
+}
+
+/// The name of a fault set of wheel indices: [`NO_FAULTS`] or the labels joined by `+`.
+pub fn fault_set_name(wheels: &[usize]) -> String {
+    if wheels.is_empty() {
+        return NO_FAULTS.into();
+    }
+    wheels
+        .iter()
+        .map(|&w| multiaxle_sim::signals::wheel_label(w))
+        .collect::<Vec<_>>()
+        .join("+")
+}
+
+/// Every fault set of each size in `sizes` on a vehicle of `wheels` wheels, as plan values:
+/// the sizes in the order given, and within a size the sets in lexicographic order of the
+/// wheel indices (1l, 1r, 2l, …: `1l+1r`, `1l+2l`, …, `8l+8r`); size 0 is [`NO_FAULTS`].
+pub fn fault_combinations(wheels: usize, sizes: &[usize]) -> Result<Vec<toml::Value>, String> {
+    if sizes.is_empty() {
+        return Err("give at least one size, e.g. [1, 2] for every single wheel and pair".into());
+    }
+    let mut total: usize = 0;
+    for (i, &k) in sizes.iter().enumerate() {
+        if sizes[..i].contains(&k) {
+            return Err(format!("size {k} is given twice"));
+        }
+        if k > wheels {
+            return Err(format!(
+                "size {k}: the vehicle has {wheels} wheels, so at most {wheels} can fail"
+            ));
+        }
+        total = binomial(wheels, k)
+            .and_then(|n| total.checked_add(n))
+            .filter(|&n| n <= MAX_RUNS)
+            .ok_or_else(|| format!("the sizes {sizes:?} make more than {MAX_RUNS} fault sets"))?;
+    }
+    let mut out = Vec::with_capacity(total);
+    for &k in sizes {
+        // The k-subsets in lexicographic order: the last index that can still grow grows,
+        // and the ones after it restart just above it.
+        let mut set: Vec<usize> = (0..k).collect();
+        loop {
+            out.push(toml::Value::String(fault_set_name(&set)));
+            let Some(i) = (0..k).rev().find(|&i| set[i] < wheels - k + i) else {
+                break;
+            };
+            set[i] += 1;
+            for j in i + 1..k {
+                set[j] = set[j - 1] + 1;
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// C(n, k), or `None` on overflow.
+fn binomial(n: usize, k: usize) -> Option<usize> {
+    let k = k.min(n - k);
+    (0..k).try_fold(1usize, |c, i| c.checked_mul(n - i).map(|c| c / (i + 1)))
+}
+
+/// The number of wheels of the base vehicle.
+fn wheel_count(vehicle: &Source) -> Result<usize, String> {
+    multiaxle_vehicle::Vehicle::from_source(&vehicle.label, &vehicle.text, &vehicle.base_dir)
+        .map(|v| 2 * v.axles.len())
+        .map_err(|e| format!("the base vehicle cannot be read: {e}"))
+}
+
 /// A plan value as it appears in the results table.
 pub fn show(v: &toml::Value) -> String {
     match v {
@@ -611,14 +916,16 @@ fn number(v: &toml::Value) -> Option<f64> {
 /// Checks the value of a parameter with a known meaning; file fields are checked by building
 /// the vehicle or scenario.
 fn check_value(target: &Target, v: &toml::Value) -> Result<(), String> {
+    let one_of = |names: &[&str]| match v.as_str() {
+        Some(s) if names.contains(&s) => Ok(()),
+        _ => Err(format!("is one of {}, got {}", names.join(", "), show(v))),
+    };
     match target {
-        Target::Controller => match v.as_str() {
-            Some("edrive" | "mdrive") => Ok(()),
-            _ => Err(format!(
-                "`controller` is \"edrive\" or \"mdrive\", got {}",
-                show(v)
-            )),
-        },
+        Target::Controller => {
+            let names: Vec<&str> = CONTROLLER_NAMES.iter().map(|(n, _)| *n).collect();
+            one_of(&names).map_err(|m| format!("`controller` {m}"))
+        }
+        Target::Reference => one_of(&REFERENCE_NAMES).map_err(|m| format!("`reference` {m}")),
         Target::Fuzzy => match (v.as_str(), number(v)) {
             (Some("on"), _) => Ok(()),
             (_, Some(a)) if (0.0..=1.0).contains(&a) => Ok(()),
@@ -630,6 +937,30 @@ fn check_value(target: &Target, v: &toml::Value) -> Result<(), String> {
         Target::SpeedKmh | Target::Mu => match number(v) {
             Some(x) if x.is_finite() && x > 0.0 => Ok(()),
             _ => Err(format!("must be a number > 0, got {}", show(v))),
+        },
+        Target::Faults => match v.as_str() {
+            Some(set) => parse_fault_set(set).map(|_| ()),
+            None => Err(format!(
+                "`faults` is \"{NO_FAULTS}\" or wheel labels joined by +, e.g. \"3l+5r\", got {}",
+                show(v)
+            )),
+        },
+        Target::Fault(FaultSetting::AtS) => match number(v) {
+            Some(x) if x.is_finite() && x >= 0.0 => Ok(()),
+            _ => Err(format!("must be a time >= 0 s, got {}", show(v))),
+        },
+        Target::Fault(FaultSetting::Kind) => one_of(&["zero_torque", "stuck", "derated"])
+            .map_err(|m| format!("`fault.kind` {m}")),
+        Target::Fault(FaultSetting::Fraction) => match number(v) {
+            Some(x) if (0.0..1.0).contains(&x) => Ok(()),
+            _ => Err(format!(
+                "the share of the envelope left must lie in [0, 1), got {}",
+                show(v)
+            )),
+        },
+        Target::Fault(FaultSetting::Detected) => match v {
+            toml::Value::Boolean(_) => Ok(()),
+            _ => Err(format!("must be true or false, got {}", show(v))),
         },
         Target::Vehicle(_) | Target::Scenario(_) => Ok(()),
     }
