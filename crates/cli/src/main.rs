@@ -48,9 +48,11 @@ enum Command {
         #[arg(long, default_value = multiaxle_vehicle::DEFAULT_VEHICLE)]
         vehicle: String,
         /// edrive (the paper's controller, rule-based allocation), edrive-wls (optimal
-        /// allocation), edrive-wear (wear-aware optimal allocation), mdrive (the baseline), or
+        /// allocation), edrive-wls-grip (optimal allocation bounded by the whole grip instead of
+        /// the friction ellipse), edrive-wear (wear-aware optimal allocation), mdrive (the
+        /// baseline), or
         /// both (the paper's comparison of edrive and mdrive: M-drive follows the E-drive speed).
-        #[arg(long, default_value = "edrive", value_parser = ["edrive", "edrive-wls", "edrive-wear", "mdrive", "both"])]
+        #[arg(long, default_value = "edrive", value_parser = ["edrive", "edrive-wls", "edrive-wls-grip", "edrive-wear", "mdrive", "both"])]
         controller: String,
         /// The E-drive's reference model, against which both drives are judged: paper (eq. (16))
         /// or friction-limited (yaw rate bounded by 0.85 μ g / u, as production ESC).
