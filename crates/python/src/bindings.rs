@@ -1,6 +1,9 @@
 //! The Python-facing functions and the module `multiaxle._multiaxle`.
 
-use multiaxle_sim::run::run;
+use multiaxle_control::ControllerParams;
+use multiaxle_sim::assemble::{controller_params, DriveVariant};
+use multiaxle_sim::run::run_with_params;
+use multiaxle_vehicle::Vehicle;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -19,30 +22,45 @@ pub fn value_error(message: String) -> PyErr {
 /// dict with the fields of a scenario file. ``vehicle``: a built-in name
 /// (``multiaxle.VEHICLES``; default ``"paper-8x8"``), a file path or a dict with the fields of
 /// a vehicle file. ``controller``: one of ``multiaxle.CONTROLLERS`` (``"edrive"``: the
-/// paper's direct-yaw-moment control; ``"mdrive"``: the mechanical-driveline baseline).
-/// ``plant_step_s``: the plant's integration step [s] instead of 0.002 (it must divide 0.01).
+/// paper's direct-yaw-moment control with its rule-based allocation; ``"edrive-wls"``: the
+/// optimal allocation bounded by the friction ellipse; ``"edrive-wls-grip"``: the same bounded
+/// by the whole grip; ``"edrive-wear"``: the wear-aware optimal allocation; ``"mdrive"``: the
+/// mechanical-driveline baseline). ``reference``: one of ``multiaxle.REFERENCES``
+/// (``"paper"`` or ``"friction-limited"``). ``wear_weight`` [–]: the wear weight of
+/// ``"edrive-wear"`` (default 0.1). ``plant_step_s``: the plant's integration step [s] instead of 0.002 (it must divide 0.01).
 /// Any other keyword overrides the scenario field of that name; a dict value merges into the
 /// table (``road={"mu": 0.6}``). Bad input raises ``ValueError`` naming the file and field.
 /// A run that spins or leaves the course is a result (see ``summary["outcome"]``), not an
 /// error.
 #[pyfunction]
-#[pyo3(signature = (scenario, vehicle=None, controller="edrive", *, plant_step_s=None, **overrides))]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (scenario, vehicle=None, controller="edrive", *, reference="paper", wear_weight=None, plant_step_s=None, **overrides))]
 fn simulate<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
     vehicle: Option<&Bound<'py, PyAny>>,
     controller: &str,
+    reference: &str,
+    wear_weight: Option<f64>,
     plant_step_s: Option<f64>,
     overrides: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let kind = rules::controller(controller).map_err(value_error)?;
+    let variant = rules::controller(controller, reference, wear_weight).map_err(value_error)?;
     let options = rules::run_options(plant_step_s).map_err(value_error)?;
     let sc = source::scenario(scenario, overrides)?;
     let v = source::vehicle(vehicle)?;
+    let params = variant_params(&variant, &v)?;
     let result = py
-        .detach(|| run(&sc, &v, kind, &options))
+        .detach(|| run_with_params(&sc, &v, &params, variant.kind, &options, &mut |_| {}))
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
     results::run_result(py, &result)
+}
+
+/// The controller parameters of `vehicle` with the allocation and reference of `variant`.
+pub fn variant_params(variant: &DriveVariant, vehicle: &Vehicle) -> PyResult<ControllerParams> {
+    controller_params(vehicle)
+        .map(|p| variant.apply(&p))
+        .map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
 /// The gains table against speed (what ``multiaxle gains`` writes as ``gains.csv``): a dict
@@ -90,6 +108,7 @@ fn tire_curves<'py>(
 pub fn _multiaxle(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("CONTROLLERS", rules::controller_names())?;
+    m.add("REFERENCES", rules::reference_names())?;
     let vehicles: Vec<&str> = multiaxle_vehicle::BUILTINS.iter().map(|b| b.name).collect();
     m.add("VEHICLES", vehicles)?;
     m.add("SCENARIOS", rules::scenario_names())?;

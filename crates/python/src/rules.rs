@@ -1,11 +1,12 @@
 //! The package's decisions that need no Python, kept apart so that `cargo test` checks them
-//! without an interpreter: the controller names, the argument checks, the merge of
+//! without an interpreter: the controller-name check, the argument checks, the merge of
 //! overrides, the built-in scenarios and the wording of the errors. The bindings turn each
 //! `Err(message)` into a `ValueError`.
 
 use std::path::Path;
 
-use multiaxle_sim::run::{ControllerKind, FailureKind, Outcome, RunOptions, MIN_PLANT_STEP_S};
+use multiaxle_sim::assemble::{DriveVariant, CONTROLLER_NAMES, REFERENCE_NAMES};
+use multiaxle_sim::run::{FailureKind, Outcome, RunOptions, MIN_PLANT_STEP_S};
 use multiaxle_sim::signals::wheel_label;
 use multiaxle_sim::{InputError, Status};
 use multiaxle_vehicle::FileError;
@@ -14,27 +15,35 @@ mod shipped {
     include!(concat!(env!("OUT_DIR"), "/scenarios.rs"));
 }
 
-/// The drives a run can use, by [`ControllerKind::name`]: the one table of controller names
-/// (`controller="edrive"`); a new drive is added here and nowhere else in the package.
-pub const CONTROLLERS: &[ControllerKind] = &[ControllerKind::Edrive, ControllerKind::Mdrive];
-
-/// The names of [`CONTROLLERS`], in order.
+/// The controller names `controller=` accepts: those of the simulator
+/// ([`CONTROLLER_NAMES`]: `edrive`, `edrive-wls`, `edrive-wls-grip`, `edrive-wear`, `mdrive`),
+/// so that the package, the CLI and sweeps know the same controllers.
 pub fn controller_names() -> Vec<&'static str> {
-    CONTROLLERS.iter().map(|k| k.name()).collect()
+    CONTROLLER_NAMES.iter().map(|(n, _)| *n).collect()
 }
 
-/// The drive called `name`, or a message that lists the names.
-pub fn controller(name: &str) -> Result<ControllerKind, String> {
-    CONTROLLERS
-        .iter()
-        .copied()
-        .find(|k| k.name() == name)
-        .ok_or_else(|| {
-            format!(
-                "controller `{name}`: unknown (one of: {})",
-                controller_names().join(", ")
-            )
-        })
+/// The reference names `reference=` accepts ([`REFERENCE_NAMES`]).
+pub fn reference_names() -> Vec<&'static str> {
+    REFERENCE_NAMES.to_vec()
+}
+
+/// The controller called `name` with reference model `reference` and, for `edrive-wear`,
+/// wear weight `wear_weight` \[–\]; or a message naming the argument and listing the names.
+pub fn controller(
+    name: &str,
+    reference: &str,
+    wear_weight: Option<f64>,
+) -> Result<DriveVariant, String> {
+    DriveVariant::parse(name, reference, wear_weight).map_err(|e| {
+        let arg = if !controller_names().contains(&name) {
+            "controller"
+        } else if !REFERENCE_NAMES.contains(&reference) {
+            "reference"
+        } else {
+            "wear_weight"
+        };
+        format!("{arg}: {e}")
+    })
 }
 
 /// Run options from the keyword arguments; `plant_step_s` \[s\] is checked as the CLI checks
@@ -208,13 +217,37 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_controller_name_maps_back_to_its_kind() {
-        for k in CONTROLLERS {
-            assert_eq!(controller(k.name()), Ok(*k));
+    fn every_controller_name_is_the_simulators_variant_of_that_name() {
+        assert_eq!(
+            controller_names(),
+            [
+                "edrive",
+                "edrive-wls",
+                "edrive-wls-grip",
+                "edrive-wear",
+                "mdrive"
+            ]
+        );
+        for n in controller_names() {
+            for r in reference_names() {
+                assert_eq!(controller(n, r, None), DriveVariant::parse(n, r, None));
+            }
         }
-        assert_eq!(controller_names(), ["edrive", "mdrive"]);
-        let e = controller("both").unwrap_err();
-        assert_eq!(e, "controller `both`: unknown (one of: edrive, mdrive)");
+        let e = controller("both", "paper", None).unwrap_err();
+        assert_eq!(
+            e,
+            "controller: unknown controller `both`; one of edrive, edrive-wls, \
+             edrive-wls-grip, edrive-wear, mdrive"
+        );
+        let e = controller("edrive", "iso", None).unwrap_err();
+        assert!(e.starts_with("reference: unknown reference `iso`"), "{e}");
+        let e = controller("edrive", "paper", Some(0.5)).unwrap_err();
+        assert!(
+            e.starts_with("wear_weight: a wear weight applies to edrive-wear only"),
+            "{e}"
+        );
+        let e = controller("edrive-wear", "paper", Some(-1.0)).unwrap_err();
+        assert!(e.starts_with("wear_weight: "), "{e}");
     }
 
     #[test]

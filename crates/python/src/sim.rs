@@ -4,7 +4,6 @@
 use std::collections::HashMap;
 
 use multiaxle_control::WheelMeasurement;
-use multiaxle_sim::run::ControllerKind;
 use multiaxle_sim::signals::wheel_label;
 use multiaxle_sim::{ExternalInputs, InputError, Simulation, Status};
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -12,7 +11,7 @@ use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::bindings::value_error;
+use crate::bindings::{value_error, variant_params};
 use crate::results::{set_columns, Column};
 use crate::rules::{self, status_name};
 use crate::{results, source};
@@ -33,6 +32,8 @@ pub struct PySimulation {
     index: HashMap<String, usize>,
     /// Scratch row of the current instant's signals.
     row: Vec<f64>,
+    /// The controller's name as given (one of `multiaxle.CONTROLLERS`).
+    controller: &'static str,
 }
 
 impl PySimulation {
@@ -60,21 +61,29 @@ fn finished() -> PyErr {
 #[pymethods]
 impl PySimulation {
     #[new]
-    #[pyo3(signature = (scenario, vehicle=None, controller="edrive", *, plant_step_s=None, **overrides))]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (scenario, vehicle=None, controller="edrive", *, reference="paper", wear_weight=None, plant_step_s=None, **overrides))]
     fn new(
         py: Python<'_>,
         scenario: &Bound<'_, PyAny>,
         vehicle: Option<&Bound<'_, PyAny>>,
         controller: &str,
+        reference: &str,
+        wear_weight: Option<f64>,
         plant_step_s: Option<f64>,
         overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let kind = rules::controller(controller).map_err(value_error)?;
+        let variant = rules::controller(controller, reference, wear_weight).map_err(value_error)?;
         let options = rules::run_options(plant_step_s).map_err(value_error)?;
         let sc = source::scenario(scenario, overrides)?;
         let v = source::vehicle(vehicle)?;
-        let sim = Simulation::new(&sc, &v, kind, &options)
+        let params = variant_params(&variant, &v)?;
+        let sim = Simulation::with_params(&sc, &v, &params, variant.kind, &options)
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let name = rules::controller_names()
+            .into_iter()
+            .find(|n| *n == controller)
+            .unwrap_or("edrive");
         let columns = sim.timeseries().columns.clone();
         Ok(Self {
             names: columns
@@ -87,6 +96,7 @@ impl PySimulation {
                 .map(|(i, c)| (c.clone(), i))
                 .collect(),
             row: Vec::with_capacity(columns.len()),
+            controller: name,
             sim: Some(sim),
         })
     }
@@ -210,10 +220,12 @@ impl PySimulation {
         Ok((0..self.sim()?.wheel_count()).map(wheel_label).collect())
     }
 
-    /// ``"edrive"`` or ``"mdrive"``: the built-in controller.
+    /// The built-in controller, as named when the simulation was made (one of
+    /// ``multiaxle.CONTROLLERS``, e.g. ``"edrive-wls"``).
     #[getter]
     fn controller(&self) -> PyResult<&'static str> {
-        Ok(ControllerKind::name(self.sim()?.controller_kind()))
+        self.sim()?;
+        Ok(self.controller)
     }
 
     /// The names of :attr:`outputs`, in the order of :attr:`output_vector`: the columns of
@@ -303,7 +315,7 @@ impl PySimulation {
         match &self.sim {
             Some(s) => format!(
                 "Simulation(controller={:?}, time={:.3} s, status={:?})",
-                s.controller_kind().name(),
+                self.controller,
                 s.time_s(),
                 status_name(s.status())
             ),

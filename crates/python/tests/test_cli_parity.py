@@ -33,7 +33,7 @@ def bits_equal(text: str, value: float) -> bool:
     return np.float64(parsed).view(np.uint64) == np.float64(value).view(np.uint64)
 
 
-@pytest.fixture(scope="module", params=["edrive", "mdrive"])
+@pytest.fixture(scope="module", params=["edrive", "mdrive", "edrive-wls", "edrive-wls-grip"])
 def both(request, cli, repo, tmp_path_factory):
     controller = request.param
     out = tmp_path_factory.mktemp(f"cli-{controller}")

@@ -108,7 +108,12 @@ def test_overrides_are_checked_by_the_scenario_reader():
 @pytest.mark.parametrize(
     "kwargs, pattern",
     [
-        ({"controller": "pid"}, r"controller `pid`: unknown \(one of: edrive, mdrive\)"),
+        (
+            {"controller": "pid"},
+            r"controller: unknown controller `pid`; one of edrive, edrive-wls, edrive-wls-grip, edrive-wear, mdrive$",
+        ),
+        ({"reference": "iso"}, r"reference: unknown reference `iso`; one of paper, friction-limited$"),
+        ({"wear_weight": 0.5}, r"wear_weight: a wear weight applies to edrive-wear only"),
         ({"plant_step_s": -1.0}, r"plant_step_s: must be a positive number"),
         ({"plant_step_s": float("nan")}, r"plant_step_s: must be a positive number"),
         ({"plant_step_s": 0.003}, r"0\.003 s does not divide"),

@@ -17,6 +17,7 @@ the names (``yaw_rate_radps``, ``fz_n_1l``).
 
 from ._multiaxle import (
     CONTROLLERS,
+    REFERENCES,
     SCENARIOS,
     TIRES,
     VEHICLES,
@@ -30,6 +31,7 @@ from ._result import RunResult
 
 __all__ = [
     "CONTROLLERS",
+    "REFERENCES",
     "SCENARIOS",
     "TIRES",
     "VEHICLES",

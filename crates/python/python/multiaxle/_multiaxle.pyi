@@ -15,6 +15,7 @@ from ._result import RunResult
 __all__ = [
     "__version__",
     "CONTROLLERS",
+    "REFERENCES",
     "VEHICLES",
     "SCENARIOS",
     "TIRES",
@@ -24,9 +25,14 @@ __all__ = [
     "Simulation",
 ]
 __version__: str
-#: Names accepted as ``controller=``: ``"edrive"`` (the paper's direct-yaw-moment control),
-#: ``"mdrive"`` (mechanical-driveline baseline, even torque).
+#: Names accepted as ``controller=``, the CLI's: ``"edrive"`` (the paper's direct-yaw-moment
+#: control, rule-based allocation), ``"edrive-wls"`` (optimal allocation, friction-ellipse
+#: bound), ``"edrive-wls-grip"`` (optimal allocation, whole-grip bound), ``"edrive-wear"``
+#: (wear-aware optimal allocation), ``"mdrive"`` (mechanical-driveline baseline, even torque).
 CONTROLLERS: List[str]
+#: Names accepted as ``reference=``: ``"paper"`` (the paper's reference model) and
+#: ``"friction-limited"`` (yaw-rate target bounded by 0.85 μ g / u).
+REFERENCES: List[str]
 #: Built-in vehicle names; the first (``"paper-8x8"``) is the default.
 VEHICLES: List[str]
 #: Built-in scenario names: the repository's ``scenarios/*.toml`` at build time.
@@ -47,11 +53,16 @@ def simulate(
     vehicle: Optional[_Source] = None,
     controller: str = "edrive",
     *,
+    reference: str = "paper",
+    wear_weight: Optional[float] = None,
     plant_step_s: Optional[float] = None,
     **overrides: Any,
 ) -> RunResult:
     """Runs ``scenario`` closed-loop (driver, controller, 38-DOF plant) to its end.
 
+    ``controller``: one of :data:`CONTROLLERS`; ``reference``: one of :data:`REFERENCES`;
+    ``wear_weight`` [–]: the wear weight of ``"edrive-wear"`` only (default 0.1); the
+    allocation and reference used are ``summary["allocation"]`` and ``summary["reference"]``.
     ``plant_step_s`` [s]: integration step instead of 0.002 (it must divide 0.01). Any other
     keyword overrides the scenario field of that name; a dict value merges into the table
     (``road={"mu": 0.6}``). Bad input raises ``ValueError`` naming the file and field. A spin
@@ -90,6 +101,8 @@ class Simulation:
         vehicle: Optional[_Source] = None,
         controller: str = "edrive",
         *,
+        reference: str = "paper",
+        wear_weight: Optional[float] = None,
         plant_step_s: Optional[float] = None,
         **overrides: Any,
     ) -> "Simulation":
@@ -133,7 +146,8 @@ class Simulation:
     def wheel_labels(self) -> List[str]:
         """``["1l", "1r", "2l", …]``: the order of torques and per-wheel arrays."""
     @property
-    def controller(self) -> str: ...
+    def controller(self) -> str:
+        """The built-in controller as named when made (one of :data:`CONTROLLERS`)."""
     @property
     def output_names(self) -> List[str]:
         """Names of :attr:`outputs`: the columns of ``timeseries.csv``."""
