@@ -3,9 +3,9 @@
 //! of an axle without a motor: the controllers then drive the other wheels only), and the
 //! LQR weights of the vehicle file's `[controller]` section.
 
+use multiaxle_control::allocation::ForceBound;
 use multiaxle_control::lower::MotorEnvelope;
 use multiaxle_control::upper::LqrWeights;
-use multiaxle_control::allocation::ForceBound;
 use multiaxle_control::{
     Allocation, ConfigError, ControllerParams, ReferenceModel, WheelParams, WlsSettings,
 };

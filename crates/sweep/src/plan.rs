@@ -635,9 +635,8 @@ impl Ctx<'_> {
                     let wheels = wheel_count(vehicle).map_err(|m| self.err(&field, m))?;
                     fault_combinations(wheels, sizes).map_err(|m| self.err(&field, m))?
                 }
-                None => {
-                    grid_values(g).map_err(|(field, m)| self.err(&format!("grid[{i}]{field}"), m))?
-                }
+                None => grid_values(g)
+                    .map_err(|(field, m)| self.err(&format!("grid[{i}]{field}"), m))?,
             };
             for (j, v) in values.iter().enumerate() {
                 let field = if g.values.is_some() {
@@ -949,8 +948,9 @@ fn check_value(target: &Target, v: &toml::Value) -> Result<(), String> {
             Some(x) if x.is_finite() && x >= 0.0 => Ok(()),
             _ => Err(format!("must be a time >= 0 s, got {}", show(v))),
         },
-        Target::Fault(FaultSetting::Kind) => one_of(&["zero_torque", "stuck", "derated"])
-            .map_err(|m| format!("`fault.kind` {m}")),
+        Target::Fault(FaultSetting::Kind) => {
+            one_of(&["zero_torque", "stuck", "derated"]).map_err(|m| format!("`fault.kind` {m}"))
+        }
         Target::Fault(FaultSetting::Fraction) => match number(v) {
             Some(x) if (0.0..1.0).contains(&x) => Ok(()),
             _ => Err(format!(

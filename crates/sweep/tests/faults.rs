@@ -49,8 +49,11 @@ fn label(w: usize) -> String {
 
 #[test]
 fn singles_and_pairs_are_16_and_120_on_the_8_axle_vehicle_in_a_fixed_order() {
-    let p = plan("paper-8x8", "[[grid]]\nparam = \"faults\"\ncombinations = [1, 2]\n")
-        .unwrap_or_else(|e| panic!("{e}"));
+    let p = plan(
+        "paper-8x8",
+        "[[grid]]\nparam = \"faults\"\ncombinations = [1, 2]\n",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let sets = axis(&p);
     assert_eq!(sets.len(), 16 + 120);
     // The documented order: the singles 1l, 1r, 2l, …, then the pairs i < j by i, then j.
@@ -109,7 +112,10 @@ fn a_wheel_the_vehicle_lacks_is_refused_naming_the_plan_the_axis_and_the_label()
     let e = plan("car-2axle", body).unwrap_err();
     assert_eq!(e.file, "faults.toml");
     assert_eq!(e.field, "grid[1].values[1]", "{e}");
-    assert!(e.message.contains("`3l`") && e.message.contains("2 axles"), "{e}");
+    assert!(
+        e.message.contains("`3l`") && e.message.contains("2 axles"),
+        "{e}"
+    );
     assert!(e.position.is_some(), "{e}");
 
     for (values, bad) in [("\"3x\"", "3x"), ("\"1l+1l\"", "1l"), ("\"\"", "``")] {
