@@ -33,8 +33,8 @@ if [ ! -f "$base_dir/.same-outputs-checkout" ]; then
   touch "$base_dir/.same-outputs-checkout"
 fi
 echo "building $base and the working tree (release)…" >&2
-cargo build --release --quiet --manifest-path "$base_dir/Cargo.toml" -p multiaxle-cli
-cargo build --release --quiet -p multiaxle-cli
+cargo build --release --quiet --manifest-path "$base_dir/Cargo.toml" --bin multiaxle
+cargo build --release --quiet --bin multiaxle
 old="$base_dir/target/release/multiaxle"
 new="target/release/multiaxle"
 
