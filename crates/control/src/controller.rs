@@ -677,6 +677,51 @@ fn validate(m: &Measurements, n: usize, lim: &MeasurementLimits) -> Faults {
     f
 }
 
+impl Controller {
+    /// The upper level's reference alone (the reference model (16), the fuzzy weight and the
+    /// feed-forward gain) on the measurements `m`, as [`Controller::step`] would compute it:
+    /// the result, the reference state after it and [`StepReport::upper`] are bit-identical
+    /// to those of a full step on the same measurements, at a fraction of its cost (no
+    /// allocation, no slip control). For a drive that only needs the reference to judge
+    /// against, such as the M-drive baseline's observer. A measurement that would put the
+    /// full step into safe mode resets the reference and gives the safe step's empty report.
+    /// The rest of the step report is left as it was. Never panics.
+    pub fn step_reference(&mut self, m: &Measurements) -> &UpperOutput {
+        let n = self.n;
+        let faults = validate(m, n, &self.params.limits);
+        if faults.is_safe_mode() {
+            self.upper.reset();
+            self.report.upper = UpperOutput::default();
+        } else {
+            self.report.upper = self.upper.step(
+                m.speed_mps,
+                m.sideslip_rad,
+                m.yaw_rate_rad_s,
+                m.steer_rad,
+                mean_road_mu(m, n.min(MAX_WHEELS)),
+                self.params.sample_time_s,
+            );
+        }
+        &self.report.upper
+    }
+}
+
+/// The load-weighted mean road μ \[–\] of the first `nw` wheels (the plain mean if no wheel
+/// is loaded), summed in the order of `wheel_inputs`, so that the two agree to the bit.
+fn mean_road_mu(m: &Measurements, nw: usize) -> f64 {
+    let (mut mu_fz, mut fz_sum, mut mu_sum) = (0.0, 0.0, 0.0);
+    for wm in m.wheels.iter().take(nw) {
+        mu_fz += wm.road_mu * wm.normal_load_n;
+        fz_sum += wm.normal_load_n;
+        mu_sum += wm.road_mu;
+    }
+    if fz_sum > 0.0 {
+        mu_fz / fz_sum
+    } else {
+        mu_sum / nw.max(1) as f64
+    }
+}
+
 /// Driver demand with hold-and-decay while the measurement is faulty.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct DemandHold {

@@ -386,14 +386,22 @@ impl Simulation {
     }
 
     fn observe(&mut self, m: &Measurements) {
-        let report = match (&self.drive, self.observer.as_mut()) {
-            (_, Some(obs)) => {
-                obs.step(m);
-                Some(*obs.last_step())
-            }
-            (d, None) => d.last_step().copied(),
-        };
-        if let Some(r) = report {
+        if let Some(obs) = self.observer.as_mut() {
+            // The M-drive applies no yaw moment; its observer only needs the reference, which
+            // `step_reference` gives bit-identical to a full E-drive step at a fraction of
+            // the cost.
+            let up = obs.step_reference(m);
+            self.control = ControlSignals {
+                beta_ref_rad: up.beta_d_rad,
+                yaw_rate_ref_radps: up.r_d_rad_s,
+                mz_nm: 0.0,
+                mz_ff_nm: 0.0,
+                mz_fb_nm: 0.0,
+                weight_a: up.feed_forward.weight_a,
+            };
+            return;
+        }
+        if let Some(r) = self.drive.last_step() {
             let edrive = self.kind == ControllerKind::Edrive;
             let only_edrive = |x: f64| if edrive { x } else { 0.0 };
             self.control = ControlSignals {
