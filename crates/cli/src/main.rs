@@ -63,8 +63,9 @@ enum Command {
         /// Output folder; default `out/<scenario name>`.
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Plant integration step in seconds instead of the default 0.002, e.g. to check that a
-        /// result has converged; it must divide the 10 ms driver and controller periods.
+        /// Plant integration step in seconds instead of the vehicle's default (0.005 for the
+        /// default vehicle, 0.002 for the car), e.g. to check that a result has converged; it
+        /// must divide the 10 ms driver and controller periods.
         #[arg(long)]
         plant_step: Option<f64>,
     },

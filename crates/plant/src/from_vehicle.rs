@@ -15,8 +15,9 @@ use crate::params::{
 };
 
 impl PlantParams {
-    /// The plant of a checked vehicle, at the default integration settings. An axle without
-    /// a motor gets a motor marked failed (it delivers no torque).
+    /// The plant of a checked vehicle, at the default integration settings with the
+    /// vehicle's default step ([`default_step_s`]). An axle without a motor gets a motor
+    /// marked failed (it delivers no torque).
     pub fn from_vehicle(vehicle: &Vehicle) -> Self {
         let spec = &vehicle.spec;
         let g = spec.gravity_mps2;
@@ -95,7 +96,40 @@ impl PlantParams {
                 centre_of_pressure_height_m: spec.aero.centre_height_m,
             },
             gravity_mps2: g,
-            integration: IntegrationParams::default(),
+            integration: IntegrationParams {
+                step_s: default_step_s(vehicle),
+                ..IntegrationParams::default()
+            },
         }
+    }
+}
+
+/// The coarse plant step a vehicle may take by default \[s\]: it divides the 10 ms driver
+/// and controller periods.
+pub const COARSE_STEP_S: f64 = 5e-3;
+
+/// Largest |λ|·h of the fastest mode at which a vehicle takes [`COARSE_STEP_S`] \[–\]: half
+/// of the explicit part's limit (`multiaxle_vehicle::MAX_RATE_TIMES_STEP` = 0.5), so that the
+/// AB2 body and suspension stay well inside their accurate range.
+pub const COARSE_MAX_RATE_TIMES_STEP: f64 = 0.25;
+
+/// A vehicle's default plant step \[s\]: [`COARSE_STEP_S`] when its fastest mode allows it
+/// (|λ|·h ≤ [`COARSE_MAX_RATE_TIMES_STEP`]) and its steering actuator has a lag of at least
+/// two coarse steps, otherwise the plant's default (2 ms, [`IntegrationParams::default`]).
+///
+/// Why the lag: a lag-free actuator turns every 10 ms driver command into a step of the wheel
+/// angles, and the tire forces after such a step are resolved by the plant step alone; the
+/// 2-axle car (lag-free) is already at 0.2 % in its limit-handling runs at 2 ms. A lagged
+/// actuator smooths the command over its time constant, and the default 8-axle vehicle
+/// (50 ms lag, wheel hop at 44 rad/s) stays within SPEC §6 check 6 (step halving < 0.1 %)
+/// at 5 ms on every shipped scenario with a margin (test
+/// `crates/sim/tests/step_halving.rs`; figures in BENCHMARKS.md, issue 16).
+pub fn default_step_s(vehicle: &Vehicle) -> f64 {
+    let lag_s = vehicle.spec.steering.actuator_time_constant_s;
+    let rate = vehicle.fastest_mode().rate_per_s;
+    if rate * COARSE_STEP_S <= COARSE_MAX_RATE_TIMES_STEP && lag_s >= 2.0 * COARSE_STEP_S {
+        COARSE_STEP_S
+    } else {
+        IntegrationParams::default().step_s
     }
 }

@@ -149,7 +149,8 @@ pub enum IntegrationScheme {
 /// Integration settings (issue 3 item 5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IntegrationParams {
-    /// Fixed time step \[s\]. Default 2 ms (justified by the convergence test).
+    /// Fixed time step \[s\]. Default 2 ms (justified by the convergence test); a plant
+    /// built from a vehicle file takes the vehicle's default, [`crate::default_step_s`].
     pub step_s: f64,
     /// Integration scheme. Default [`IntegrationScheme::ImexAb2`].
     pub scheme: IntegrationScheme,
