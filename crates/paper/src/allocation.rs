@@ -19,7 +19,7 @@ use multiaxle_output::OutputError;
 use multiaxle_report::plot::{Chart, Series};
 
 /// The controllers compared: (label, controller name, reference name).
-const VARIANTS: [(&str, &str, &str); 6] = [
+const VARIANTS: [(&str, &str, &str); 8] = [
     ("paper rules, paper reference", "edrive", "paper"),
     (
         "paper rules, friction-limited reference",
@@ -30,6 +30,18 @@ const VARIANTS: [(&str, &str, &str); 6] = [
     (
         "optimal (WLS), friction-limited reference",
         "edrive-wls",
+        "friction-limited",
+    ),
+    // The same WLS bounded by motor and whole grip instead of the friction ellipse, so that
+    // the report shows what the bound choice does (issue 12).
+    (
+        "optimal (WLS), whole-grip bound, paper reference",
+        "edrive-wls-grip",
+        "paper",
+    ),
+    (
+        "optimal (WLS), whole-grip bound, friction-limited reference",
+        "edrive-wls-grip",
         "friction-limited",
     ),
     ("wear-aware WLS, paper reference", "edrive-wear", "paper"),
@@ -265,6 +277,103 @@ fn summary_cells(s: &Summary) -> Vec<String> {
     ]
 }
 
+/// The three allocations of the bound comparison, all with the paper's reference: the rules,
+/// the WLS in the friction ellipse, the WLS in motor and whole grip (labels of [`VARIANTS`]).
+const RULES: &str = VARIANTS[0].0;
+const ELLIPSE: &str = VARIANTS[2].0;
+const GRIP: &str = VARIANTS[4].0;
+
+/// The cases (in study order) with the summaries of the rules, the ellipse WLS and the grip
+/// WLS on each, all with the paper's reference.
+fn bound_cases(study: &AllocationStudy) -> Vec<(&str, [&Summary; 3])> {
+    let find = |case: &str, label: &str| {
+        study
+            .compare
+            .iter()
+            .find(|(c, l, _)| c == case && *l == label)
+            .map(|(_, _, s)| s)
+    };
+    let mut cases: Vec<&str> = Vec::new();
+    for (c, _, _) in &study.compare {
+        if !cases.contains(&c.as_str()) {
+            cases.push(c);
+        }
+    }
+    cases
+        .into_iter()
+        .filter_map(|c| Some((c, [find(c, RULES)?, find(c, ELLIPSE)?, find(c, GRIP)?])))
+        .collect()
+}
+
+/// The cases of `cases` for which `pick` holds, joined, or "none".
+fn case_list<'a>(
+    cases: &[(&'a str, [&Summary; 3])],
+    pick: impl Fn(&[&Summary; 3]) -> bool,
+) -> String {
+    let v: Vec<&str> = cases
+        .iter()
+        .filter(|(_, s)| pick(s))
+        .map(|(c, _)| *c)
+        .collect();
+    if v.is_empty() {
+        "none".into()
+    } else {
+        v.join(", ")
+    }
+}
+
+/// The finding on the WLS bound, from the comparison's numbers: where the whole-grip bound
+/// tracks better or worse than the friction ellipse and the rules, what it costs in friction
+/// work, and why the default stays the ellipse.
+fn bound_text(study: &AllocationStudy) -> String {
+    let cases = bound_cases(study);
+    let rms = |s: &Summary| s.rms_yaw_rate_error_radps;
+    let beta = |s: &Summary| s.max_abs_sideslip_rad;
+    // Two runs with the same numbers: the bound never made the two WLS differ.
+    let same = |s: &[&Summary; 3]| rms(s[1]) == rms(s[2]) && beta(s[1]) == beta(s[2]);
+    let best_of_three = |i: usize| {
+        move |s: &[&Summary; 3]| !same(s) && (0..3).all(|j| j == i || rms(s[i]) < rms(s[j]))
+    };
+    let grip_better = case_list(&cases, |s| !same(s) && rms(s[2]) < rms(s[1]));
+    let grip_worse = case_list(&cases, |s| !same(s) && rms(s[2]) > rms(s[1]));
+    let work: Vec<f64> = cases
+        .iter()
+        .map(|(_, s)| 100.0 * (s[2].total_friction_work_j / s[0].total_friction_work_j - 1.0))
+        .filter(|x| x.is_finite())
+        .collect();
+    let (lo, hi) = work
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let flips = grip_better != "none" && grip_worse != "none";
+    format!(
+        "The bound of the optimal allocation (paper reference; rows “whole-grip bound”, controller edrive-wls-grip): with the friction ellipse a wheel at its lateral limit has no longitudinal capacity left, with the whole grip (motor and μ F_z) it keeps it. Smaller RMS yaw-rate error with the whole grip than with the ellipse: {grip_better}; larger: {grip_worse}; the same RMS error and max |β| with both bounds: {}. Best of rules, ellipse and whole grip on RMS yaw-rate error — whole grip: {}; ellipse: {}; rules: {}. Against the rules, the whole-grip bound changes the tire friction work by {} % to {} %. {}",
+        case_list(&cases, same),
+        case_list(&cases, best_of_three(2)),
+        case_list(&cases, best_of_three(1)),
+        case_list(&cases, best_of_three(0)),
+        f_signed(lo),
+        f_signed(hi),
+        if flips {
+            "Which bound is better depends on the maneuver, so the WLS default (edrive-wls) stays the friction ellipse of the issue's spec."
+        } else {
+            "The WLS default (edrive-wls) stays the friction ellipse of the issue's spec; the whole grip is the controller edrive-wls-grip."
+        }
+    )
+}
+
+/// A percentage with its sign, `+3` or `−2`, to the unit.
+fn f_signed(x: f64) -> String {
+    if !x.is_finite() {
+        "—".into()
+    } else if x < 0.0 {
+        format!("−{:.0}", -x)
+    } else {
+        format!("+{x:.0}")
+    }
+}
+
 /// The section "Beyond the paper: allocation".
 pub(super) fn section(study: &AllocationStudy, w: &mut Writer) -> Result<Section, OutputError> {
     let mut csv = String::from("case,controller,outcome,max_yaw_rate_error_radps,rms_yaw_rate_error_radps,max_abs_sideslip_rad,max_lateral_error_m,total_friction_work_j\n");
@@ -321,13 +430,19 @@ pub(super) fn section(study: &AllocationStudy, w: &mut Writer) -> Result<Section
     };
     let tradeoff = w.line("allocation_wear_tradeoff", &chart, "Each point is one lane change with the wear-aware allocation at one wear weight, from 0 (the plain WLS) upwards. A larger weight also lowers the drive force, so part of the saving is speed (min speed in the CSV of the comparison table).".into(), vec![compare_file.clone()])?;
 
-    let mut fault_csv = String::from("allocation,failed_wheels,outcome,max_lateral_error_m,max_yaw_rate_error_radps,max_abs_sideslip_rad\n");
+    // `fault_at_s`: when the failed motors stop (empty for the fault-free run) [s].
+    let mut fault_csv = String::from("allocation,failed_wheels,fault_at_s,outcome,max_lateral_error_m,max_yaw_rate_error_radps,max_abs_sideslip_rad\n");
     for (a, wheels, s) in &study.faults {
         let _ = writeln!(
             fault_csv,
-            "{},{},{},{},{:e},{:e}",
+            "{},{},{},{},{},{:e},{:e}",
             csv_field(a),
             wheels_text(wheels),
+            if wheels.is_empty() {
+                String::new()
+            } else {
+                format!("{:e}", study.fault_time_s)
+            },
             csv_field(&outcome_text(&s.outcome)),
             s.max_lateral_error_m
                 .map_or(String::new(), |v| format!("{v:e}")),
@@ -369,7 +484,8 @@ pub(super) fn section(study: &AllocationStudy, w: &mut Writer) -> Result<Section
     ));
     let paragraphs = vec![
         "Not in the paper. The same E-drive controller with two other allocations of its yaw moment and drive force — box-constrained weighted least squares (Härkegård 2002) over the motor envelope and the friction ellipse, and the same with a penalty on each tire's friction power — and with a friction-limited reference (yaw-rate target bounded by 0.85 μ g / u, as production ESC does; μ from the road, which the controller is assumed to know). The M-drive is not repeated here (see Fig. 11 and Figs. 12–13).".into(),
-        format!("Fault study: the 80 km/h μ 0.4 lane change with each single motor (16 runs) and every pair of motors (120 runs) giving zero torque from t = {:.2} s, the start of the lane change (the fault-free E-drive 5 cm off its line), and known to the controller from then on (fault detection is not modelled). A run counts as handled when it completes the course with a max lateral path error within {FAULT_ERROR_FACTOR}× that of the same allocation without a fault. Every run is in data/allocation_faults.csv.", study.fault_time_s),
+        format!("Fault study: the 80 km/h μ 0.4 lane change with each single motor (16 runs) and every pair of motors (120 runs) giving zero torque from t = {:.2} s, the start of the lane change (the fault-free E-drive 5 cm off its line), and known to the controller from then on (fault detection is not modelled). A run counts as handled when it completes the course with a max lateral path error within {FAULT_ERROR_FACTOR}× that of the same allocation without a fault. Every run is in data/allocation_faults.csv. These are the runs of the shipped sweep plan plans/fault-study.toml (the same scenario, fault time and controllers; a test checks that both give the same numbers): rerun the study with `multiaxle sweep plans/fault-study.toml --out DIR`.", study.fault_time_s),
+        bound_text(study),
     ];
     Ok(Section {
         id: "allocation".into(),

@@ -164,6 +164,7 @@ fn the_allocation_section_has_the_comparison_and_the_whole_fault_study() {
     let dir = report();
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(html.contains("Beyond the paper: allocation"));
+    assert!(html.contains("multiaxle sweep plans/fault-study.toml"));
     let faults = std::fs::read_to_string(dir.join("data/allocation_faults.csv")).unwrap();
     let rows: Vec<&str> = faults.lines().skip(1).collect();
     for allocation in ["paper rules", "optimal (WLS)"] {
@@ -177,13 +178,103 @@ fn the_allocation_section_has_the_comparison_and_the_whole_fault_study() {
         assert_eq!(singles.count(), 16, "{allocation}");
     }
     let compare = std::fs::read_to_string(dir.join("data/allocation_compare.csv")).unwrap();
-    // Seven cases (the lane change, six step steers) × six controllers.
-    assert_eq!(compare.lines().count(), 1 + 7 * 6);
+    // Seven cases (the lane change, six step steers) × eight controllers.
+    assert_eq!(compare.lines().count(), 1 + 7 * 8);
     for name in [
         "optimal (WLS)",
+        "whole-grip bound",
         "wear-aware WLS",
         "friction-limited reference",
     ] {
         assert!(compare.contains(name), "{name}");
+    }
+}
+
+/// A CSV table as (header, records).
+fn read_csv(text: &str) -> (csv::StringRecord, Vec<csv::StringRecord>) {
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let header = r.headers().expect("a header").clone();
+    let rows = r.records().map(|x| x.expect("a CSV record")).collect();
+    (header, rows)
+}
+
+/// Field `name` of `row` under `header`.
+fn field<'a>(header: &csv::StringRecord, row: &'a csv::StringRecord, name: &str) -> &'a str {
+    let i = header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
+    &row[i]
+}
+
+/// An f64 field, or `None` when empty (no path).
+fn number(text: &str, what: &str) -> Option<f64> {
+    (!text.is_empty()).then(|| {
+        text.parse()
+            .unwrap_or_else(|e| panic!("{what}: `{text}` is not a number: {e}"))
+    })
+}
+
+/// The fault study of the report and the shipped plan `plans/fault-study.toml` run through
+/// the sweep are the same 274 runs: the plan's fault time is the report's lane-change start,
+/// and every run's max lateral error, max yaw-rate error and max |β| are bit for bit those
+/// of the report (two paths: the report builds its scenarios in code, the sweep from the
+/// plan's files and settings).
+#[test]
+fn the_fault_study_is_the_shipped_sweep_plan() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../plans/fault-study.toml");
+    let plan = multiaxle_sweep::Plan::from_file(&file).unwrap_or_else(|e| panic!("{e}"));
+    let (rh, report) =
+        read_csv(&std::fs::read_to_string(report().join("data/allocation_faults.csv")).unwrap());
+
+    let at_s = plan
+        .fixed
+        .iter()
+        .find(|(p, _)| p.name == "fault.at_s")
+        .and_then(|(_, v)| v.as_float())
+        .expect("the plan fixes fault.at_s to a number");
+    let report_at: Vec<f64> = report
+        .iter()
+        .filter_map(|r| number(field(&rh, r, "fault_at_s"), "fault_at_s"))
+        .collect();
+    assert!(!report_at.is_empty());
+    for t in report_at {
+        // The report's time is an output sample (k · 0.01 s in floating point), the plan's
+        // is written in decimal: equal to far below one plant step.
+        assert!(
+            (t - at_s).abs() < 1e-9,
+            "plans/fault-study.toml has fault.at_s = {at_s}, the report's lane change starts at {t} s"
+        );
+    }
+
+    let ids: Vec<usize> = (0..plan.run_count()).collect();
+    let header = multiaxle_sweep::header_line(&plan);
+    let table = format!("{header}\n{}", multiaxle_sweep::rows(&plan, &ids).concat());
+    let (sh, swept) = read_csv(&table);
+    assert_eq!(swept.len(), report.len(), "runs of the plan and the report");
+    // Controller names of the plan and allocation labels of the report.
+    let allocation = |controller: &str| match controller {
+        "edrive" => "paper rules",
+        "edrive-wls" => "optimal (WLS)",
+        other => panic!("the fault plan runs {other}, the report does not"),
+    };
+    for s in &swept {
+        let (a, set) = (
+            allocation(field(&sh, s, "controller")),
+            field(&sh, s, "faults"),
+        );
+        let r = report
+            .iter()
+            .find(|r| field(&rh, r, "allocation") == a && field(&rh, r, "failed_wheels") == set)
+            .unwrap_or_else(|| panic!("{a} with {set} failed is not in the report"));
+        for (sweep_col, report_col) in [
+            ("max_lateral_error_m", "max_lateral_error_m"),
+            ("max_yaw_rate_error_radps", "max_yaw_rate_error_radps"),
+            ("max_abs_sideslip_rad", "max_abs_sideslip_rad"),
+        ] {
+            let x = number(field(&sh, s, sweep_col), sweep_col).map(f64::to_bits);
+            let y = number(field(&rh, r, report_col), report_col).map(f64::to_bits);
+            assert_eq!(x, y, "{a}, {set} failed: {sweep_col}");
+        }
     }
 }
