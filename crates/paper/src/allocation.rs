@@ -306,10 +306,7 @@ fn bound_cases(study: &AllocationStudy) -> Vec<(&str, [&Summary; 3])> {
 }
 
 /// The cases of `cases` for which `pick` holds, joined, or "none".
-fn case_list<'a>(
-    cases: &[(&'a str, [&Summary; 3])],
-    pick: impl Fn(&[&Summary; 3]) -> bool,
-) -> String {
+fn case_list(cases: &[(&str, [&Summary; 3])], pick: impl Fn(&[&Summary; 3]) -> bool) -> String {
     let v: Vec<&str> = cases
         .iter()
         .filter(|(_, s)| pick(s))
