@@ -249,6 +249,19 @@ impl PlantParams {
 
     /// Checks every parameter; the error names the field.
     pub fn validate(&self) -> Result<(), PlantError> {
+        self.validate_body()?;
+        if self.axles.is_empty() {
+            return Err(bad("axles", "at least one axle is needed"));
+        }
+        for (i, a) in self.axles.iter().enumerate() {
+            self.validate_axle(i, a)?;
+        }
+        self.validate_steering()
+    }
+
+    /// The sprung body's mass, inertias and CG, gravity, the integration settings and the
+    /// aerodynamic drag terms.
+    fn validate_body(&self) -> Result<(), PlantError> {
         positive("sprung_mass_kg", self.sprung_mass_kg)?;
         positive("sprung_roll_inertia_kg_m2", self.sprung_roll_inertia_kg_m2)?;
         positive(
@@ -275,87 +288,83 @@ impl PlantParams {
             "aero.centre_of_pressure_height_m",
             self.aero.centre_of_pressure_height_m,
         )?;
-        if self.axles.is_empty() {
-            return Err(bad("axles", "at least one axle is needed"));
+        Ok(())
+    }
+
+    /// Axle `i`: its geometry, suspension, wheel, tire and motors. The tire checks use
+    /// the gravity and sprung CG height because the static wheel-centre height depends on
+    /// them.
+    fn validate_axle(&self, i: usize, a: &AxleParams) -> Result<(), PlantError> {
+        let f = |name: &str| format!("axles[{i}].{name}");
+        if !a.x_m.is_finite() {
+            return Err(bad(f("x_m"), "must be finite"));
         }
-        for (i, a) in self.axles.iter().enumerate() {
-            let f = |name: &str| format!("axles[{i}].{name}");
-            if !a.x_m.is_finite() {
-                return Err(bad(f("x_m"), "must be finite"));
-            }
-            positive(&f("track_m"), a.track_m)?;
-            positive(&f("unsprung_mass_kg"), a.unsprung_mass_kg)?;
-            positive(&f("spring_rate_n_per_m"), a.spring_rate_n_per_m)?;
-            if !a.spring_preload_n.is_finite() {
-                return Err(bad(f("spring_preload_n"), "must be finite"));
-            }
-            non_negative(&f("damper_ns_per_m"), a.damper_ns_per_m)?;
-            if let Some(b) = a.bump_stop {
-                non_negative(&f("bump_stop.clearance_m"), b.clearance_m)?;
-                non_negative(&f("bump_stop.rate_n_per_m"), b.rate_n_per_m)?;
-            }
-            non_negative(&f("roll_centre_height_m"), a.roll_centre_height_m)?;
-            if a.roll_centre_height_m > 5.0 * a.track_m {
-                return Err(bad(
-                    f("roll_centre_height_m"),
-                    "must be below 5 tracks (travel nearly horizontal)",
-                ));
-            }
-            positive(&f("wheel_spin_inertia_kg_m2"), a.wheel_spin_inertia_kg_m2)?;
-            non_negative(
-                &f("anti_roll_stiffness_nm_per_rad"),
-                a.anti_roll_stiffness_nm_per_rad,
-            )?;
-            for (name, v) in [
-                ("static_camber_rad", a.static_camber_rad),
-                ("camber_gain_rad_per_m", a.camber_gain_rad_per_m),
-            ] {
-                if !v.is_finite() {
-                    return Err(bad(f(name), "must be finite"));
-                }
-            }
-            let p = a.tire.properties();
-            positive(&f("tire.unloaded_radius_m"), p.unloaded_radius_m)?;
-            positive(
-                &f("tire.vertical_stiffness_n_per_m"),
-                p.vertical_stiffness_n_per_m,
-            )?;
-            non_negative(
-                &f("tire.vertical_damping_ns_per_m"),
-                p.vertical_damping_ns_per_m,
-            )?;
-            non_negative(&f("tire.relaxation_length_x_m"), p.relaxation_length_x_m)?;
-            non_negative(&f("tire.relaxation_length_y_m"), p.relaxation_length_y_m)?;
-            non_negative(&f("tire.rolling_resistance"), p.rolling_resistance)?;
-            let centre = p.unloaded_radius_m
-                - (a.spring_preload_n + a.unsprung_mass_kg * self.gravity_mps2)
-                    / p.vertical_stiffness_n_per_m;
-            if centre <= 0.0 {
-                return Err(bad(
-                    f("spring_preload_n"),
-                    "preload and unsprung weight flatten the tire below its rim",
-                ));
-            }
-            if centre >= self.sprung_cg_height_m + 5.0 {
-                return Err(bad(f("tire.unloaded_radius_m"), "implausibly large"));
-            }
-            for (side, m) in a.motors.iter().enumerate() {
-                let g = |name: &str| format!("axles[{i}].motors[{side}].{name}");
-                non_negative(&g("peak_torque_nm"), m.peak_torque_nm)?;
-                positive(&g("base_speed_radps"), m.base_speed_radps)?;
-                non_negative(&g("max_power_w"), m.max_power_w)?;
-                positive(&g("max_speed_radps"), m.max_speed_radps)?;
-                if m.max_speed_radps < m.base_speed_radps {
-                    return Err(bad(g("max_speed_radps"), "must be ≥ base_speed_radps"));
-                }
-                positive(&g("reducer_ratio"), m.reducer_ratio)?;
-                if !(m.reducer_efficiency > 0.0 && m.reducer_efficiency <= 1.0) {
-                    return Err(bad(g("reducer_efficiency"), "must be in (0, 1]"));
-                }
-                non_negative(&g("time_constant_s"), m.time_constant_s)?;
-                non_negative(&g("rotor_inertia_kg_m2"), m.rotor_inertia_kg_m2)?;
+        positive(&f("track_m"), a.track_m)?;
+        positive(&f("unsprung_mass_kg"), a.unsprung_mass_kg)?;
+        positive(&f("spring_rate_n_per_m"), a.spring_rate_n_per_m)?;
+        if !a.spring_preload_n.is_finite() {
+            return Err(bad(f("spring_preload_n"), "must be finite"));
+        }
+        non_negative(&f("damper_ns_per_m"), a.damper_ns_per_m)?;
+        if let Some(b) = a.bump_stop {
+            non_negative(&f("bump_stop.clearance_m"), b.clearance_m)?;
+            non_negative(&f("bump_stop.rate_n_per_m"), b.rate_n_per_m)?;
+        }
+        non_negative(&f("roll_centre_height_m"), a.roll_centre_height_m)?;
+        if a.roll_centre_height_m > 5.0 * a.track_m {
+            return Err(bad(
+                f("roll_centre_height_m"),
+                "must be below 5 tracks (travel nearly horizontal)",
+            ));
+        }
+        positive(&f("wheel_spin_inertia_kg_m2"), a.wheel_spin_inertia_kg_m2)?;
+        non_negative(
+            &f("anti_roll_stiffness_nm_per_rad"),
+            a.anti_roll_stiffness_nm_per_rad,
+        )?;
+        for (name, v) in [
+            ("static_camber_rad", a.static_camber_rad),
+            ("camber_gain_rad_per_m", a.camber_gain_rad_per_m),
+        ] {
+            if !v.is_finite() {
+                return Err(bad(f(name), "must be finite"));
             }
         }
+        let p = a.tire.properties();
+        positive(&f("tire.unloaded_radius_m"), p.unloaded_radius_m)?;
+        positive(
+            &f("tire.vertical_stiffness_n_per_m"),
+            p.vertical_stiffness_n_per_m,
+        )?;
+        non_negative(
+            &f("tire.vertical_damping_ns_per_m"),
+            p.vertical_damping_ns_per_m,
+        )?;
+        non_negative(&f("tire.relaxation_length_x_m"), p.relaxation_length_x_m)?;
+        non_negative(&f("tire.relaxation_length_y_m"), p.relaxation_length_y_m)?;
+        non_negative(&f("tire.rolling_resistance"), p.rolling_resistance)?;
+        let centre = p.unloaded_radius_m
+            - (a.spring_preload_n + a.unsprung_mass_kg * self.gravity_mps2)
+                / p.vertical_stiffness_n_per_m;
+        if centre <= 0.0 {
+            return Err(bad(
+                f("spring_preload_n"),
+                "preload and unsprung weight flatten the tire below its rim",
+            ));
+        }
+        if centre >= self.sprung_cg_height_m + 5.0 {
+            return Err(bad(f("tire.unloaded_radius_m"), "implausibly large"));
+        }
+        for (side, m) in a.motors.iter().enumerate() {
+            validate_motor(i, side, m)?;
+        }
+        Ok(())
+    }
+
+    /// The steering reference axle and actuator: the steering kinematics measure every
+    /// axle's angle from the reference axle, so it must exist, not steer, and lie behind
+    /// the first (steered) axle.
+    fn validate_steering(&self) -> Result<(), PlantError> {
         let k = self.steering.reference_axle_index;
         if k >= self.axles.len() {
             return Err(bad(
@@ -388,4 +397,24 @@ impl PlantParams {
         }
         Ok(())
     }
+}
+
+/// Motor `side` (0 left, 1 right) of axle `i`: torque, speed and power limits, reducer
+/// and the torque lag.
+fn validate_motor(i: usize, side: usize, m: &MotorParams) -> Result<(), PlantError> {
+    let g = |name: &str| format!("axles[{i}].motors[{side}].{name}");
+    non_negative(&g("peak_torque_nm"), m.peak_torque_nm)?;
+    positive(&g("base_speed_radps"), m.base_speed_radps)?;
+    non_negative(&g("max_power_w"), m.max_power_w)?;
+    positive(&g("max_speed_radps"), m.max_speed_radps)?;
+    if m.max_speed_radps < m.base_speed_radps {
+        return Err(bad(g("max_speed_radps"), "must be ≥ base_speed_radps"));
+    }
+    positive(&g("reducer_ratio"), m.reducer_ratio)?;
+    if !(m.reducer_efficiency > 0.0 && m.reducer_efficiency <= 1.0) {
+        return Err(bad(g("reducer_efficiency"), "must be in (0, 1]"));
+    }
+    non_negative(&g("time_constant_s"), m.time_constant_s)?;
+    non_negative(&g("rotor_inertia_kg_m2"), m.rotor_inertia_kg_m2)?;
+    Ok(())
 }

@@ -279,164 +279,32 @@ impl MagicFormula {
     /// by; errors name the file, line and key.
     pub fn from_tir(t: &TirFile) -> Result<Self, TireError> {
         let c = MfCoefficients::read(t)?;
-        let bad = |sec: &str, key: &str, message: String| TireError::Tir {
-            file: t.file.clone(),
-            line: t
-                .entry(sec, key)
-                .map_or_else(|| t.missing_line(sec), |e| e.line),
-            key: key.into(),
-            message,
-        };
-        let need_positive = |sec: &str, key: &str, v: f64| {
-            if v > 0.0 {
-                Ok(())
-            } else {
-                Err(bad(sec, key, format!("must be > 0, is {v}")))
-            }
-        };
-        // Sections this reader knows (MF 5.2 / 6.x .tir files); any other is a typo or a
-        // format this model does not read, and would be ignored silently.
-        for sec in &t.sections {
-            if !KNOWN_TIR_SECTIONS.contains(&sec.name.as_str()) {
-                return Err(TireError::Tir {
-                    file: t.file.clone(),
-                    line: sec.line,
-                    key: sec.name.clone(),
-                    message: format!(
-                        "unknown section [{}] (known: {})",
-                        sec.name,
-                        KNOWN_TIR_SECTIONS.join(", ")
-                    ),
-                });
-            }
-        }
-        // Physical ranges (issue 17): wide enough for any road tire from a scooter to a
-        // mining truck, narrow enough to catch a wrong [UNITS] (LENGTH = 'mm' on values in
-        // metres makes a 0.5 mm radius) or a sign error.
-        let in_range = |sec: &str, key: &str, v: f64, lo: f64, hi: f64, unit: &str| {
-            if v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(bad(
-                    sec,
-                    key,
-                    format!("{v} {unit} (after [UNITS] conversion) is outside the plausible range [{lo}, {hi}] {unit}; check the value and the [UNITS] section"),
-                ))
-            }
-        };
-        in_range("DIMENSION", "UNLOADED_RADIUS", c.r0, 0.05, 5.0, "m")?;
-        in_range("VERTICAL", "FNOMIN", c.fnomin, 50.0, 1e6, "N")?;
-        in_range("VERTICAL", "VERTICAL_STIFFNESS", c.kz, 1e3, 1e9, "N/m")?;
-        need_positive("LONGITUDINAL_COEFFICIENTS", "PDX1", c.pdx1)?;
-        need_positive("LATERAL_COEFFICIENTS", "PDY1", c.pdy1)?;
-        for (key, v) in [("LMUX", c.lmux), ("LMUY", c.lmuy)] {
-            if v < 0.0 {
-                return Err(bad(
-                    "SCALING_COEFFICIENTS",
-                    key,
-                    format!("a friction scaling factor must be ≥ 0, is {v}"),
-                ));
-            }
-        }
-        for (key, v) in [("PEX1", c.pex1), ("PEY1", c.pey1)] {
-            let sec = if key == "PEX1" {
-                "LONGITUDINAL_COEFFICIENTS"
-            } else {
-                "LATERAL_COEFFICIENTS"
-            };
-            if v > 1.0 {
-                return Err(bad(
-                    sec,
-                    key,
-                    format!("the curvature factor E must be ≤ 1 (Pacejka 4.E14, 4.E24), is {v}"),
-                ));
-            }
-        }
-        for (sec, key, v) in [
-            ("LONGITUDINAL_COEFFICIENTS", "PTX1", c.ptx1),
-            ("LATERAL_COEFFICIENTS", "PTY1", c.pty1),
-        ] {
-            // Written as 0 in a file it is a mistake; absent (or 0 from code) means none.
-            let from_file = t.entry(sec, key).is_some_and(|e| e.line > 0);
-            if v < 0.0 || (from_file && v == 0.0) {
-                return Err(bad(
-                    sec,
-                    key,
-                    format!(
-                        "a relaxation-length coefficient must be > 0 (omit it for none), is {v}"
-                    ),
-                ));
-            }
-        }
-        need_positive("DIMENSION", "UNLOADED_RADIUS", c.r0)?;
-        need_positive("VERTICAL", "FNOMIN", c.fnomin)?;
-        need_positive("VERTICAL", "VERTICAL_STIFFNESS", c.kz)?;
-        need_positive("SCALING_COEFFICIENTS", "LFZO", c.lfzo)?;
-        need_positive("LONGITUDINAL_COEFFICIENTS", "PCX1", c.pcx1)?;
-        need_positive("LATERAL_COEFFICIENTS", "PCY1", c.pcy1)?;
-        need_positive("LONGITUDINAL_COEFFICIENTS", "PKX1", c.pkx1)?;
-        if c.cz < 0.0 {
-            return Err(bad(
-                "VERTICAL",
-                "VERTICAL_DAMPING",
-                format!("must be ≥ 0, is {}", c.cz),
-            ));
-        }
-        if c.pky2 == 0.0 {
-            return Err(bad("LATERAL_COEFFICIENTS", "PKY2", "must not be 0".into()));
-        }
+        check_sections(t)?;
+        check_plausible_ranges(t, &c)?;
+        check_shape_coefficients(t, &c)?;
+        check_divisors(t, &c)?;
         let mu_nominal = (c.pdy1 * c.lmuy).abs();
         if mu_nominal.is_nan() || mu_nominal <= 0.0 {
-            return Err(bad(
+            return Err(tir_error(
+                t,
                 "LATERAL_COEFFICIENTS",
                 "PDY1",
                 "PDY1·LMUY is 0: no lateral friction".into(),
             ));
         }
-        let tyre_side = match t.entry("MODEL", "TYRESIDE") {
-            None => TireSide::Left,
-            Some(e) => match &e.value {
-                TirValue::Text(v) if v.trim().eq_ignore_ascii_case("LEFT") => TireSide::Left,
-                TirValue::Text(v) if v.trim().eq_ignore_ascii_case("RIGHT") => TireSide::Right,
-                v => {
-                    let shown = match v {
-                        TirValue::Text(t) => format!("'{t}'"),
-                        TirValue::Number(n) => n.to_string(),
-                    };
-                    return Err(bad(
-                        "MODEL",
-                        "TYRESIDE",
-                        format!("must be 'LEFT' or 'RIGHT', is {shown}"),
-                    ));
-                }
-            },
-        };
+        let tyre_side = read_tyre_side(t)?;
         let mut mf = MagicFormula {
             c,
             tyre_side,
             mounted_side: tyre_side,
             friction_circle_clamp: false,
-            properties: TireProperties {
-                unloaded_radius_m: c.r0,
-                vertical_stiffness_n_per_m: c.kz,
-                vertical_damping_ns_per_m: c.cz,
-                rated_load_n: c.fnomin,
-                // Pacejka 4.E72 at F_z = F_z0 (dfz = 0): σ_κ = F_z0 PTX1 R0 / F_z0 · λ.
-                relaxation_length_x_m: (c.ptx1 * c.r0 * c.lsgkp).abs(),
-                // 4.E73 at F_z = F_z0, zero camber.
-                relaxation_length_y_m: (c.pty1
-                    * (2.0 * (1.0 / (c.pty2 * c.lfzo)).atan()).sin()
-                    * c.r0
-                    * c.lfzo
-                    * c.lsgal)
-                    .abs(),
-                rolling_resistance: c.qsy1.abs(),
-            },
+            properties: nominal_properties(&c),
             mu_nominal,
         };
         let ky0 = mf.cornering_stiffness(c.fnomin * c.lfzo);
         if ky0.is_nan() || ky0 <= 0.0 {
-            return Err(bad(
+            return Err(tir_error(
+                t,
                 "LATERAL_COEFFICIENTS",
                 "PKY1",
                 "K_y at FNOMIN must be negative in a .tir file (ISO slip angle: F_y < 0 for α_ISO > 0), i.e. PKY1·PKY2 < 0".into(),
@@ -610,6 +478,39 @@ impl MagicFormula {
         e
     }
 
+    /// The optional friction-circle clamp (not in MF 5.2, off by default; module doc) on
+    /// the combined forces `fx`, `fy` and S_Vyκ `svyk` \[N\]: with the clamp on, a
+    /// resultant outside the circle of radius max(|μ_x|, |μ_y|) F_z is scaled back onto it.
+    #[inline(always)]
+    fn clamp_to_friction_circle(
+        &self,
+        op: &OperatingPoint,
+        fx: f64,
+        fy: f64,
+        svyk: f64,
+    ) -> (f64, f64, f64) {
+        let c = &self.c;
+        let (dfz, fz, lmux, lmuy) = (op.dfz, op.fz, op.lmux, op.lmuy);
+        // The weighting functions do not scale with road μ, so at low μ the standard
+        // combination can leave the friction circle (the clamp then removes up to 6.8 % of
+        // the force of a standard PAC2002 file, 19 % of heavy-mf52's at μ = 0.2).
+        if self.friction_circle_clamp {
+            let radius = ((c.pdx1 + c.pdx2 * dfz) * lmux)
+                .abs()
+                .max(((c.pdy1 + c.pdy2 * dfz) * lmuy).abs())
+                * fz;
+            let mag2 = fx * fx + fy * fy;
+            if mag2 > radius * radius && mag2 > 0.0 {
+                let k = radius / mag2.sqrt();
+                (fx * k, fy * k, svyk * k)
+            } else {
+                (fx, fy, svyk)
+            }
+        } else {
+            (fx, fy, svyk)
+        }
+    }
+
     /// [`MagicFormula::eval`] for the tire the file describes (its TYRESIDE).
     #[inline]
     fn eval_file_side(&self, input: &TireInput, ta: f64) -> TireEvaluation {
@@ -644,117 +545,25 @@ impl MagicFormula {
         let a = -ta.clamp(-SLIP_MAX, SLIP_MAX);
         let cos_a = cos_atan(a);
         let g = input.gamma_rad;
-
-        // Pure longitudinal slip (4.E9–4.E18).
-        let gx = g * c.lgax;
-        let shx = (c.phx1 + c.phx2 * dfz) * c.lhx;
-        let kx_ = kappa + shx;
-        let cx = c.pcx1 * c.lcx;
-        let dx = (c.pdx1 + c.pdx2 * dfz) * (1.0 - c.pdx3 * gx * gx) * lmux * fz;
-        let ex =
-            ((c.pex1 + c.pex2 * dfz + c.pex3 * dfz * dfz) * (1.0 - c.pex4 * kx_.signum()) * c.lex)
-                .min(1.0);
-        let bx = kxk / nonzero(cx * dx, EPS_F);
-        let svx = fz * (c.pvx1 + c.pvx2 * dfz) * c.lvx * lmux;
-        let fx0 = dx * mf_sin(bx, cx, ex, kx_) + svx;
-
-        // Pure lateral slip (4.E19–4.E30).
-        let gy = g * c.lgay;
-        let ky = ky_base * (1.0 - c.pky3 * gy.abs()) * c.lky;
-        let shy = (c.phy1 + c.phy2 * dfz) * c.lhy + c.phy3 * gy;
-        let ay = a + shy;
-        let cy = c.pcy1 * c.lcy;
-        let dy = (c.pdy1 + c.pdy2 * dfz) * (1.0 - c.pdy3 * gy * gy) * lmuy * fz;
-        let ey = ((c.pey1 + c.pey2 * dfz) * (1.0 - (c.pey3 + c.pey4 * gy) * ay.signum()) * c.ley)
-            .min(1.0);
-        let by = ky / nonzero(cy * dy, EPS_F);
-        let svy = fz * ((c.pvy1 + c.pvy2 * dfz) * c.lvy + (c.pvy3 + c.pvy4 * dfz) * gy) * lmuy;
-        let fy0 = dy * mf_sin(by, cy, ey, ay) + svy;
-
-        // Combined slip, longitudinal (4.E50–4.E57).
-        let shxa = c.rhx1;
-        let bxa = c.rbx1 * cos_atan(c.rbx2 * kappa) * c.lxal;
-        let exa = (c.rex1 + c.rex2 * dfz).min(1.0);
-        let gxa = mf_cos(bxa, c.rcx1, exa, a + shxa) / weight_at_shift(bxa, c.rcx1, exa, shxa);
-        let fx = gxa * fx0;
-
-        // Combined slip, lateral (4.E58–4.E67).
-        let dvyk = (c.pdy1 + c.pdy2 * dfz)
-            * (1.0 - c.pdy3 * gy * gy)
-            * lmuy
-            * fz
-            * (c.rvy1 + c.rvy2 * dfz + c.rvy3 * gy)
-            * cos_atan(c.rvy4 * a);
-        // Skip the transcendental calls when the file has no κ-induced side force.
-        let svyk = if dvyk == 0.0 {
-            0.0
-        } else {
-            dvyk * (c.rvy5 * (c.rvy6 * kappa).atan()).sin() * c.lvyka
-        };
-        let shyk = c.rhy1 + c.rhy2 * dfz;
-        let byk = c.rby1 * cos_atan(c.rby2 * (a - c.rby3)) * c.lyka;
-        let eyk = (c.rey1 + c.rey2 * dfz).min(1.0);
-        let gyk = mf_cos(byk, c.rcy1, eyk, kappa + shyk) / weight_at_shift(byk, c.rcy1, eyk, shyk);
-        let fy = gyk * fy0 + svyk;
-
-        // Optional friction-circle clamp (not in MF 5.2, off by default; module doc): the
-        // weighting functions do not scale with road μ, so at low μ the standard
-        // combination can leave the friction circle (the clamp then removes up to 6.8 % of
-        // the force of a standard PAC2002 file, 19 % of heavy-mf52's at μ = 0.2). When
-        // asked for, scale the resultant back to the circle.
-        let (fx, fy, svyk) = if self.friction_circle_clamp {
-            let radius = ((c.pdx1 + c.pdx2 * dfz) * lmux)
-                .abs()
-                .max(((c.pdy1 + c.pdy2 * dfz) * lmuy).abs())
-                * fz;
-            let mag2 = fx * fx + fy * fy;
-            if mag2 > radius * radius && mag2 > 0.0 {
-                let k = radius / mag2.sqrt();
-                (fx * k, fy * k, svyk * k)
-            } else {
-                (fx, fy, svyk)
-            }
-        } else {
-            (fx, fy, svyk)
+        let op = OperatingPoint {
+            fz,
+            fz0p,
+            dfz,
+            kappa,
+            a,
+            cos_a,
+            g,
+            lmux,
+            lmuy,
+            kxk,
         };
 
-        // Aligning moment, pure (4.E31–4.E49) and combined (4.E69–4.E71).
-        let gz = g * c.lgaz;
-        let lmuy_t = lmuy.max(1e-6);
-        let sht = c.qhz1 + c.qhz2 * dfz + (c.qhz3 + c.qhz4 * dfz) * gz;
-        let at = a + sht;
-        let bt = (c.qbz1 + c.qbz2 * dfz + c.qbz3 * dfz * dfz)
-            * (1.0 + c.qbz4 * gz + c.qbz5 * gz.abs())
-            * c.lky
-            / lmuy_t;
-        let ct = c.qcz1;
-        let dt = fz
-            * (c.qdz1 + c.qdz2 * dfz)
-            * (1.0 + c.qdz3 * gz + c.qdz4 * gz * gz)
-            * (c.r0 / fz0p)
-            * c.ltr;
-        let qez45 = c.qez4 + c.qez5 * gz;
-        // The curvature's slip-dependent part, skipped (its atan) when the file has none.
-        let et_slip = if qez45 == 0.0 {
-            1.0
-        } else {
-            1.0 + qez45 * FRAC_2_PI * (bt * ct * at).atan()
-        };
-        let et = ((c.qez1 + c.qez2 * dfz + c.qez3 * dfz * dfz) * et_slip).min(1.0);
-        let ky_nz = nonzero(ky, EPS_F);
-        let shf = shy + svy / ky_nz;
-        let ar = a + shf;
-        let br = c.qbz9 * c.lky / lmuy_t + c.qbz10 * by * cy;
-        let dr =
-            fz * ((c.qdz6 + c.qdz7 * dfz) * c.lres + (c.qdz8 + c.qdz9 * dfz) * gz) * c.r0 * lmuy;
-        let kk = kxk / ky_nz * kappa;
-        let kk2 = kk * kk;
-        let at_eq = (at * at + kk2).sqrt().copysign(at);
-        let ar_eq = (ar * ar + kk2).sqrt().copysign(ar);
-        let t = dt * mf_cos(bt, ct, et, at_eq) * cos_a;
-        let mzr = dr * cos_atan(br * ar_eq) * cos_a;
-        let s = c.r0 * (c.ssz1 + c.ssz2 * (fy / fz0p) + (c.ssz3 + c.ssz4 * dfz) * gz) * c.ls;
-        let mz = -t * (fy - svyk) + mzr + s * fx;
+        let fx0 = pure_longitudinal(c, &op);
+        let lat = pure_lateral(c, &op, ky_base);
+        let fx = combined_longitudinal(c, &op, fx0);
+        let (fy, svyk) = combined_lateral(c, &op, lat.gy, lat.fy0);
+        let (fx, fy, svyk) = self.clamp_to_friction_circle(&op, fx, fy, svyk);
+        let mz = aligning_moment(c, &op, &lat, fx, fy, svyk);
 
         let forces = crate::in_rolling_direction(reverse, fx, fy, mz);
         TireEvaluation {
@@ -763,6 +572,372 @@ impl MagicFormula {
             slip_stiffness: kxk,
         }
     }
+}
+
+/// The error for `key` of section `sec` of `t`, at the key's line (or, when absent, where
+/// the section is or would be).
+fn tir_error(t: &TirFile, sec: &str, key: &str, message: String) -> TireError {
+    TireError::Tir {
+        file: t.file.clone(),
+        line: t
+            .entry(sec, key)
+            .map_or_else(|| t.missing_line(sec), |e| e.line),
+        key: key.into(),
+        message,
+    }
+}
+
+/// `v` (the value of `key` in section `sec`) is > 0.
+fn need_positive(t: &TirFile, sec: &str, key: &str, v: f64) -> Result<(), TireError> {
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(tir_error(t, sec, key, format!("must be > 0, is {v}")))
+    }
+}
+
+/// Every section of `t` is one of [`KNOWN_TIR_SECTIONS`].
+fn check_sections(t: &TirFile) -> Result<(), TireError> {
+    // Sections this reader knows (MF 5.2 / 6.x .tir files); any other is a typo or a
+    // format this model does not read, and would be ignored silently.
+    for sec in &t.sections {
+        if !KNOWN_TIR_SECTIONS.contains(&sec.name.as_str()) {
+            return Err(TireError::Tir {
+                file: t.file.clone(),
+                line: sec.line,
+                key: sec.name.clone(),
+                message: format!(
+                    "unknown section [{}] (known: {})",
+                    sec.name,
+                    KNOWN_TIR_SECTIONS.join(", ")
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Dimensions and loads (SI, after `[UNITS]` conversion): unloaded radius R0 \[m\], nominal
+/// load F_z0 \[N\] and vertical stiffness \[N/m\] lie in physical ranges.
+fn check_plausible_ranges(t: &TirFile, c: &MfCoefficients) -> Result<(), TireError> {
+    // Physical ranges (issue 17): wide enough for any road tire from a scooter to a
+    // mining truck, narrow enough to catch a wrong [UNITS] (LENGTH = 'mm' on values in
+    // metres makes a 0.5 mm radius) or a sign error.
+    let in_range = |sec: &str, key: &str, v: f64, lo: f64, hi: f64, unit: &str| {
+        if v >= lo && v <= hi {
+            Ok(())
+        } else {
+            Err(tir_error(
+                t,
+                sec,
+                key,
+                format!("{v} {unit} (after [UNITS] conversion) is outside the plausible range [{lo}, {hi}] {unit}; check the value and the [UNITS] section"),
+            ))
+        }
+    };
+    in_range("DIMENSION", "UNLOADED_RADIUS", c.r0, 0.05, 5.0, "m")?;
+    in_range("VERTICAL", "FNOMIN", c.fnomin, 50.0, 1e6, "N")?;
+    in_range("VERTICAL", "VERTICAL_STIFFNESS", c.kz, 1e3, 1e9, "N/m")?;
+    Ok(())
+}
+
+/// Peak, friction scaling, curvature and relaxation coefficients of the pure-slip curves:
+/// μ_x, μ_y > 0 at F_z0 (PDX1, PDY1; 4.E13, 4.E23), λ_μx, λ_μy ≥ 0, E_x, E_y ≤ 1 at F_z0 (PEX1,
+/// PEY1; 4.E14, 4.E24) and the relaxation coefficients PTX1, PTY1 > 0 or absent (4.E72,
+/// 4.E73).
+fn check_shape_coefficients(t: &TirFile, c: &MfCoefficients) -> Result<(), TireError> {
+    need_positive(t, "LONGITUDINAL_COEFFICIENTS", "PDX1", c.pdx1)?;
+    need_positive(t, "LATERAL_COEFFICIENTS", "PDY1", c.pdy1)?;
+    for (key, v) in [("LMUX", c.lmux), ("LMUY", c.lmuy)] {
+        if v < 0.0 {
+            return Err(tir_error(
+                t,
+                "SCALING_COEFFICIENTS",
+                key,
+                format!("a friction scaling factor must be ≥ 0, is {v}"),
+            ));
+        }
+    }
+    for (key, v) in [("PEX1", c.pex1), ("PEY1", c.pey1)] {
+        let sec = if key == "PEX1" {
+            "LONGITUDINAL_COEFFICIENTS"
+        } else {
+            "LATERAL_COEFFICIENTS"
+        };
+        if v > 1.0 {
+            return Err(tir_error(
+                t,
+                sec,
+                key,
+                format!("the curvature factor E must be ≤ 1 (Pacejka 4.E14, 4.E24), is {v}"),
+            ));
+        }
+    }
+    for (sec, key, v) in [
+        ("LONGITUDINAL_COEFFICIENTS", "PTX1", c.ptx1),
+        ("LATERAL_COEFFICIENTS", "PTY1", c.pty1),
+    ] {
+        // Written as 0 in a file it is a mistake; absent (or 0 from code) means none.
+        let from_file = t.entry(sec, key).is_some_and(|e| e.line > 0);
+        if v < 0.0 || (from_file && v == 0.0) {
+            return Err(tir_error(
+                t,
+                sec,
+                key,
+                format!("a relaxation-length coefficient must be > 0 (omit it for none), is {v}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The values the formula divides by: R0 \[m\], F_z0 \[N\], vertical stiffness \[N/m\],
+/// λ_Fz0 (4.E1), C_x, C_y (PCX1, PCY1; 4.E11, 4.E21), K_xκ (PKX1; 4.E15), PKY2 (4.E25),
+/// and a vertical damping \[N·s/m\] ≥ 0.
+fn check_divisors(t: &TirFile, c: &MfCoefficients) -> Result<(), TireError> {
+    need_positive(t, "DIMENSION", "UNLOADED_RADIUS", c.r0)?;
+    need_positive(t, "VERTICAL", "FNOMIN", c.fnomin)?;
+    need_positive(t, "VERTICAL", "VERTICAL_STIFFNESS", c.kz)?;
+    need_positive(t, "SCALING_COEFFICIENTS", "LFZO", c.lfzo)?;
+    need_positive(t, "LONGITUDINAL_COEFFICIENTS", "PCX1", c.pcx1)?;
+    need_positive(t, "LATERAL_COEFFICIENTS", "PCY1", c.pcy1)?;
+    need_positive(t, "LONGITUDINAL_COEFFICIENTS", "PKX1", c.pkx1)?;
+    if c.cz < 0.0 {
+        return Err(tir_error(
+            t,
+            "VERTICAL",
+            "VERTICAL_DAMPING",
+            format!("must be ≥ 0, is {}", c.cz),
+        ));
+    }
+    if c.pky2 == 0.0 {
+        return Err(tir_error(
+            t,
+            "LATERAL_COEFFICIENTS",
+            "PKY2",
+            "must not be 0".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// `[MODEL]` TYRESIDE: the side of the vehicle the file's tire is measured on (left when
+/// absent).
+fn read_tyre_side(t: &TirFile) -> Result<TireSide, TireError> {
+    Ok(match t.entry("MODEL", "TYRESIDE") {
+        None => TireSide::Left,
+        Some(e) => match &e.value {
+            TirValue::Text(v) if v.trim().eq_ignore_ascii_case("LEFT") => TireSide::Left,
+            TirValue::Text(v) if v.trim().eq_ignore_ascii_case("RIGHT") => TireSide::Right,
+            v => {
+                let shown = match v {
+                    TirValue::Text(t) => format!("'{t}'"),
+                    TirValue::Number(n) => n.to_string(),
+                };
+                return Err(tir_error(
+                    t,
+                    "MODEL",
+                    "TYRESIDE",
+                    format!("must be 'LEFT' or 'RIGHT', is {shown}"),
+                ));
+            }
+        },
+    })
+}
+
+/// The properties the plant reads, at the nominal load F_z = F_z0 and zero camber: radius
+/// \[m\], vertical stiffness \[N/m\] and damping \[N·s/m\], rated load \[N\], relaxation
+/// lengths \[m\] and the rolling-resistance coefficient QSY1 \[-\].
+fn nominal_properties(c: &MfCoefficients) -> TireProperties {
+    TireProperties {
+        unloaded_radius_m: c.r0,
+        vertical_stiffness_n_per_m: c.kz,
+        vertical_damping_ns_per_m: c.cz,
+        rated_load_n: c.fnomin,
+        // Pacejka 4.E72 at F_z = F_z0 (dfz = 0): σ_κ = F_z0 PTX1 R0 / F_z0 · λ.
+        relaxation_length_x_m: (c.ptx1 * c.r0 * c.lsgkp).abs(),
+        // 4.E73 at F_z = F_z0, zero camber.
+        relaxation_length_y_m: (c.pty1
+            * (2.0 * (1.0 / (c.pty2 * c.lfzo)).atan()).sin()
+            * c.r0
+            * c.lfzo
+            * c.lsgal)
+            .abs(),
+        rolling_resistance: c.qsy1.abs(),
+    }
+}
+
+/// The load, slips and friction scaling every stage of [`MagicFormula::eval_file_side`]
+/// reads, in the file's ISO sign and the rolling direction.
+struct OperatingPoint {
+    /// F_z, limited to FZ_MAX_FACTOR · F_z0 (0 when not positive) \[N\].
+    fz: f64,
+    /// F'_z0 = F_z0 λ_Fz0 (4.E1) \[N\].
+    fz0p: f64,
+    /// df_z = (F_z − F'_z0) / F'_z0 (4.E2) \[-\].
+    dfz: f64,
+    /// κ, limited to ±1e3 \[-\].
+    kappa: f64,
+    /// α* = tan α_ISO (4.E3) \[-\].
+    a: f64,
+    /// cos α \[-\].
+    cos_a: f64,
+    /// γ \[rad\].
+    g: f64,
+    /// λ_μx scaled by road μ / nominal μ \[-\].
+    lmux: f64,
+    /// λ_μy scaled by road μ / nominal μ \[-\].
+    lmuy: f64,
+    /// K_xκ (4.E15) \[N\].
+    kxk: f64,
+}
+
+/// The pure-lateral terms the later stages reuse.
+struct PureLateral {
+    /// γ_y = γ λ_γy \[rad\].
+    gy: f64,
+    /// K_yα with camber (4.E25) \[N/rad\].
+    ky: f64,
+    /// The horizontal shift S_Hy \[-\].
+    shy: f64,
+    /// The shape factor C_y \[-\].
+    cy: f64,
+    /// The stiffness factor B_y \[-\].
+    by: f64,
+    /// The vertical shift S_Vy \[N\].
+    svy: f64,
+    /// The pure-slip side force F_y0 \[N\].
+    fy0: f64,
+}
+
+/// Pure longitudinal slip (Pacejka 4.E9–4.E18): F_x0 \[N\].
+#[inline(always)]
+fn pure_longitudinal(c: &MfCoefficients, op: &OperatingPoint) -> f64 {
+    let (dfz, fz, kappa, lmux, kxk) = (op.dfz, op.fz, op.kappa, op.lmux, op.kxk);
+    let gx = op.g * c.lgax;
+    let shx = (c.phx1 + c.phx2 * dfz) * c.lhx;
+    let kx_ = kappa + shx;
+    let cx = c.pcx1 * c.lcx;
+    let dx = (c.pdx1 + c.pdx2 * dfz) * (1.0 - c.pdx3 * gx * gx) * lmux * fz;
+    let ex = ((c.pex1 + c.pex2 * dfz + c.pex3 * dfz * dfz) * (1.0 - c.pex4 * kx_.signum()) * c.lex)
+        .min(1.0);
+    let bx = kxk / nonzero(cx * dx, EPS_F);
+    let svx = fz * (c.pvx1 + c.pvx2 * dfz) * c.lvx * lmux;
+    dx * mf_sin(bx, cx, ex, kx_) + svx
+}
+
+/// Pure lateral slip (Pacejka 4.E19–4.E30): F_y0 \[N\] and the terms the combined-slip and
+/// aligning stages reuse; `ky_base` is K_yα at zero camber before λ_Ky (4.E25) \[N/rad\].
+#[inline(always)]
+fn pure_lateral(c: &MfCoefficients, op: &OperatingPoint, ky_base: f64) -> PureLateral {
+    let (dfz, fz, a, lmuy) = (op.dfz, op.fz, op.a, op.lmuy);
+    let gy = op.g * c.lgay;
+    let ky = ky_base * (1.0 - c.pky3 * gy.abs()) * c.lky;
+    let shy = (c.phy1 + c.phy2 * dfz) * c.lhy + c.phy3 * gy;
+    let ay = a + shy;
+    let cy = c.pcy1 * c.lcy;
+    let dy = (c.pdy1 + c.pdy2 * dfz) * (1.0 - c.pdy3 * gy * gy) * lmuy * fz;
+    let ey =
+        ((c.pey1 + c.pey2 * dfz) * (1.0 - (c.pey3 + c.pey4 * gy) * ay.signum()) * c.ley).min(1.0);
+    let by = ky / nonzero(cy * dy, EPS_F);
+    let svy = fz * ((c.pvy1 + c.pvy2 * dfz) * c.lvy + (c.pvy3 + c.pvy4 * dfz) * gy) * lmuy;
+    let fy0 = dy * mf_sin(by, cy, ey, ay) + svy;
+    PureLateral {
+        gy,
+        ky,
+        shy,
+        cy,
+        by,
+        svy,
+        fy0,
+    }
+}
+
+/// Combined slip, longitudinal (Pacejka 4.E50–4.E57): F_x = G_xα F_x0 \[N\].
+#[inline(always)]
+fn combined_longitudinal(c: &MfCoefficients, op: &OperatingPoint, fx0: f64) -> f64 {
+    let (dfz, kappa, a) = (op.dfz, op.kappa, op.a);
+    let shxa = c.rhx1;
+    let bxa = c.rbx1 * cos_atan(c.rbx2 * kappa) * c.lxal;
+    let exa = (c.rex1 + c.rex2 * dfz).min(1.0);
+    let gxa = mf_cos(bxa, c.rcx1, exa, a + shxa) / weight_at_shift(bxa, c.rcx1, exa, shxa);
+    gxa * fx0
+}
+
+/// Combined slip, lateral (Pacejka 4.E58–4.E67): F_y = G_yκ F_y0 + S_Vyκ and S_Vyκ \[N\];
+/// `gy` is γ_y \[rad\].
+#[inline(always)]
+fn combined_lateral(c: &MfCoefficients, op: &OperatingPoint, gy: f64, fy0: f64) -> (f64, f64) {
+    let (dfz, fz, kappa, a, lmuy) = (op.dfz, op.fz, op.kappa, op.a, op.lmuy);
+    let dvyk = (c.pdy1 + c.pdy2 * dfz)
+        * (1.0 - c.pdy3 * gy * gy)
+        * lmuy
+        * fz
+        * (c.rvy1 + c.rvy2 * dfz + c.rvy3 * gy)
+        * cos_atan(c.rvy4 * a);
+    // Skip the transcendental calls when the file has no κ-induced side force.
+    let svyk = if dvyk == 0.0 {
+        0.0
+    } else {
+        dvyk * (c.rvy5 * (c.rvy6 * kappa).atan()).sin() * c.lvyka
+    };
+    let shyk = c.rhy1 + c.rhy2 * dfz;
+    let byk = c.rby1 * cos_atan(c.rby2 * (a - c.rby3)) * c.lyka;
+    let eyk = (c.rey1 + c.rey2 * dfz).min(1.0);
+    let gyk = mf_cos(byk, c.rcy1, eyk, kappa + shyk) / weight_at_shift(byk, c.rcy1, eyk, shyk);
+    (gyk * fy0 + svyk, svyk)
+}
+
+/// Aligning moment, pure (Pacejka 4.E31–4.E49) and combined (4.E69–4.E71): M_z \[N·m\]
+/// from the combined forces `fx`, `fy` and S_Vyκ `svyk` \[N\].
+#[inline(always)]
+fn aligning_moment(
+    c: &MfCoefficients,
+    op: &OperatingPoint,
+    lat: &PureLateral,
+    fx: f64,
+    fy: f64,
+    svyk: f64,
+) -> f64 {
+    let (fz, fz0p, dfz, kappa, a, cos_a, lmuy, kxk) = (
+        op.fz, op.fz0p, op.dfz, op.kappa, op.a, op.cos_a, op.lmuy, op.kxk,
+    );
+    let (ky, shy, svy, by, cy) = (lat.ky, lat.shy, lat.svy, lat.by, lat.cy);
+    let gz = op.g * c.lgaz;
+    let lmuy_t = lmuy.max(1e-6);
+    let sht = c.qhz1 + c.qhz2 * dfz + (c.qhz3 + c.qhz4 * dfz) * gz;
+    let at = a + sht;
+    let bt = (c.qbz1 + c.qbz2 * dfz + c.qbz3 * dfz * dfz)
+        * (1.0 + c.qbz4 * gz + c.qbz5 * gz.abs())
+        * c.lky
+        / lmuy_t;
+    let ct = c.qcz1;
+    let dt = fz
+        * (c.qdz1 + c.qdz2 * dfz)
+        * (1.0 + c.qdz3 * gz + c.qdz4 * gz * gz)
+        * (c.r0 / fz0p)
+        * c.ltr;
+    let qez45 = c.qez4 + c.qez5 * gz;
+    // The curvature's slip-dependent part, skipped (its atan) when the file has none.
+    let et_slip = if qez45 == 0.0 {
+        1.0
+    } else {
+        1.0 + qez45 * FRAC_2_PI * (bt * ct * at).atan()
+    };
+    let et = ((c.qez1 + c.qez2 * dfz + c.qez3 * dfz * dfz) * et_slip).min(1.0);
+    let ky_nz = nonzero(ky, EPS_F);
+    let shf = shy + svy / ky_nz;
+    let ar = a + shf;
+    let br = c.qbz9 * c.lky / lmuy_t + c.qbz10 * by * cy;
+    let dr = fz * ((c.qdz6 + c.qdz7 * dfz) * c.lres + (c.qdz8 + c.qdz9 * dfz) * gz) * c.r0 * lmuy;
+    let kk = kxk / ky_nz * kappa;
+    let kk2 = kk * kk;
+    let at_eq = (at * at + kk2).sqrt().copysign(at);
+    let ar_eq = (ar * ar + kk2).sqrt().copysign(ar);
+    let t = dt * mf_cos(bt, ct, et, at_eq) * cos_a;
+    let mzr = dr * cos_atan(br * ar_eq) * cos_a;
+    let s = c.r0 * (c.ssz1 + c.ssz2 * (fy / fz0p) + (c.ssz3 + c.ssz4 * dfz) * gz) * c.ls;
+    -t * (fy - svyk) + mzr + s * fx
 }
 
 /// F_z > 0 and not NaN (the stiffness functions' guard).

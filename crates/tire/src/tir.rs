@@ -212,15 +212,159 @@ fn is_key(s: &str) -> bool {
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
+/// The error for line `line` (1-based) of `file`, at `key`.
+fn tir_error(file: &str, line: usize, key: &str, message: String) -> TireError {
+    TireError::Tir {
+        file: file.into(),
+        line,
+        key: key.into(),
+        message,
+    }
+}
+
+/// A `[NAME]` header on line `n` (`rest` follows the `[`): a new, empty section, named in
+/// upper case; a name already in `sections` is an error.
+fn parse_section_header(
+    file: &str,
+    n: usize,
+    line: &str,
+    rest: &str,
+    sections: &[TirSection],
+) -> Result<TirSection, TireError> {
+    let err = |line: usize, key: &str, message: String| tir_error(file, line, key, message);
+    let name = rest.strip_suffix(']').map(str::trim).filter(|s| is_key(s));
+    let Some(name) = name else {
+        return Err(err(
+            n,
+            line,
+            "malformed section header: expected [NAME]".into(),
+        ));
+    };
+    let name = name.to_ascii_uppercase();
+    if sections.iter().any(|s| s.name == name) {
+        return Err(err(n, &name, "section appears twice".into()));
+    }
+    Ok(TirSection {
+        name,
+        line: n,
+        entries: Vec::new(),
+        table_header: None,
+        table: Vec::new(),
+    })
+}
+
+/// A `{column names}` table header on line `n` (`rest` follows the `{`): the trimmed
+/// column names; a section holds at most one table.
+fn parse_table_header(
+    file: &str,
+    n: usize,
+    first_word: &str,
+    rest: &str,
+    section: &TirSection,
+) -> Result<String, TireError> {
+    let err = |line: usize, key: &str, message: String| tir_error(file, line, key, message);
+    let Some(header) = rest.strip_suffix('}') else {
+        return Err(err(
+            n,
+            first_word,
+            "malformed table header: expected {column names}".into(),
+        ));
+    };
+    if section.table_header.is_some() {
+        return Err(err(
+            n,
+            first_word,
+            format!("second table in section [{}]", section.name),
+        ));
+    }
+    Ok(header.trim().to_string())
+}
+
+/// A `KEY = value` line `n` (`key` and `value` are the text either side of the first
+/// `=`): the key in upper case and a quoted text or a finite number, not yet converted to
+/// SI; a key already in `section` is an error.
+fn parse_entry(
+    file: &str,
+    n: usize,
+    key: &str,
+    value: &str,
+    section: &TirSection,
+) -> Result<TirEntry, TireError> {
+    let err = |line: usize, key: &str, message: String| tir_error(file, line, key, message);
+    let key = key.trim();
+    if !is_key(key) {
+        return Err(err(
+            n,
+            key,
+            "malformed line: the key must be a name (letters, digits, _)".into(),
+        ));
+    }
+    let key = key.to_ascii_uppercase();
+    let value = value.trim();
+    let value = if let Some(q) = value.chars().next().filter(|c| *c == '\'' || *c == '"') {
+        let inner = &value[1..];
+        match inner.strip_suffix(q) {
+            Some(s) if !s.contains(q) => TirValue::Text(s.to_string()),
+            _ => {
+                return Err(err(
+                    n,
+                    &key,
+                    format!("malformed line: unterminated or stray quote in `{value}`"),
+                ))
+            }
+        }
+    } else {
+        match value.parse::<f64>() {
+            Ok(v) if v.is_finite() => TirValue::Number(v),
+            _ => {
+                return Err(err(
+                    n,
+                    &key,
+                    format!(
+                        "malformed line: `{value}` is neither a finite number nor a quoted string"
+                    ),
+                ))
+            }
+        }
+    };
+    if section.entries.iter().any(|e| e.key == key) {
+        return Err(err(
+            n,
+            &key,
+            format!("key appears twice in section [{}]", section.name),
+        ));
+    }
+    Ok(TirEntry {
+        key,
+        value,
+        line: n,
+    })
+}
+
+/// Any other line `n`: a table row, which must be finite numbers only and come after the
+/// section's table header.
+fn parse_table_row(
+    file: &str,
+    n: usize,
+    first_word: &str,
+    line: &str,
+    section: &TirSection,
+) -> Result<Vec<f64>, TireError> {
+    let row: Result<Vec<f64>, _> = line.split_whitespace().map(str::parse::<f64>).collect();
+    match row {
+        Ok(row) if section.table_header.is_some() && row.iter().all(|v| v.is_finite()) => Ok(row),
+        _ => Err(tir_error(
+            file,
+            n,
+            first_word,
+            "malformed line: expected `KEY = value`, a [SECTION] or a table row".into(),
+        )),
+    }
+}
+
 impl TirFile {
     /// Parses `text`; `file` is the name used in error messages.
     pub fn parse(file: &str, text: &str) -> Result<Self, TireError> {
-        let err = |line: usize, key: &str, message: String| TireError::Tir {
-            file: file.into(),
-            line,
-            key: key.into(),
-            message,
-        };
         let mut sections: Vec<TirSection> = Vec::new();
         let mut lines = 0;
         for (i, raw) in text.lines().enumerate() {
@@ -235,113 +379,30 @@ impl TirFile {
                 .take_while(|c| !c.is_whitespace() && *c != '=')
                 .collect();
             if let Some(rest) = line.strip_prefix('[') {
-                let name = rest.strip_suffix(']').map(str::trim).filter(|s| is_key(s));
-                let Some(name) = name else {
-                    return Err(err(
-                        n,
-                        line,
-                        "malformed section header: expected [NAME]".into(),
-                    ));
-                };
-                let name = name.to_ascii_uppercase();
-                if sections.iter().any(|s| s.name == name) {
-                    return Err(err(n, &name, "section appears twice".into()));
-                }
-                sections.push(TirSection {
-                    name,
-                    line: n,
-                    entries: Vec::new(),
-                    table_header: None,
-                    table: Vec::new(),
-                });
+                let section = parse_section_header(file, n, line, rest, &sections)?;
+                sections.push(section);
                 continue;
             }
             let Some(section) = sections.last_mut() else {
-                return Err(err(
+                return Err(tir_error(
+                    file,
                     n,
                     &first_word,
                     "entry before the first [SECTION] header".into(),
                 ));
             };
             if let Some(rest) = line.strip_prefix('{') {
-                let Some(header) = rest.strip_suffix('}') else {
-                    return Err(err(
-                        n,
-                        &first_word,
-                        "malformed table header: expected {column names}".into(),
-                    ));
-                };
-                if section.table_header.is_some() {
-                    return Err(err(
-                        n,
-                        &first_word,
-                        format!("second table in section [{}]", section.name),
-                    ));
-                }
-                section.table_header = Some(header.trim().to_string());
+                section.table_header =
+                    Some(parse_table_header(file, n, &first_word, rest, section)?);
                 continue;
             }
             if let Some((key, value)) = line.split_once('=') {
-                let key = key.trim();
-                if !is_key(key) {
-                    return Err(err(
-                        n,
-                        key,
-                        "malformed line: the key must be a name (letters, digits, _)".into(),
-                    ));
-                }
-                let key = key.to_ascii_uppercase();
-                let value = value.trim();
-                let value = if let Some(q) =
-                    value.chars().next().filter(|c| *c == '\'' || *c == '"')
-                {
-                    let inner = &value[1..];
-                    match inner.strip_suffix(q) {
-                        Some(s) if !s.contains(q) => TirValue::Text(s.to_string()),
-                        _ => {
-                            return Err(err(
-                                n,
-                                &key,
-                                format!("malformed line: unterminated or stray quote in `{value}`"),
-                            ))
-                        }
-                    }
-                } else {
-                    match value.parse::<f64>() {
-                        Ok(v) if v.is_finite() => TirValue::Number(v),
-                        _ => {
-                            return Err(err(n, &key, format!("malformed line: `{value}` is neither a finite number nor a quoted string")))
-                        }
-                    }
-                };
-                if section.entries.iter().any(|e| e.key == key) {
-                    return Err(err(
-                        n,
-                        &key,
-                        format!("key appears twice in section [{}]", section.name),
-                    ));
-                }
-                section.entries.push(TirEntry {
-                    key,
-                    value,
-                    line: n,
-                });
+                let entry = parse_entry(file, n, key, value, section)?;
+                section.entries.push(entry);
                 continue;
             }
-            // A table row: numbers only, and only after a table header.
-            let row: Result<Vec<f64>, _> = line.split_whitespace().map(str::parse::<f64>).collect();
-            match row {
-                Ok(row) if section.table_header.is_some() && row.iter().all(|v| v.is_finite()) => {
-                    section.table.push(row)
-                }
-                _ => {
-                    return Err(err(
-                        n,
-                        &first_word,
-                        "malformed line: expected `KEY = value`, a [SECTION] or a table row".into(),
-                    ))
-                }
-            }
+            let row = parse_table_row(file, n, &first_word, line, section)?;
+            section.table.push(row);
         }
         let mut parsed = TirFile {
             file: file.into(),
