@@ -40,16 +40,23 @@ impl Mat {
         t
     }
 
+    /// The product self·b. Each entry sums a_ik b_kj in increasing k, skipping a_ik = 0; the
+    /// loops run over whole rows (no index arithmetic, no bounds checks) so that the
+    /// compiler vectorises across j, which leaves every entry's sequence of operations, and
+    /// so its bits, unchanged.
     pub fn mul(&self, b: &Mat) -> Mat {
         let mut c = Mat::zeros(self.rows, b.cols);
-        for i in 0..self.rows {
-            for k in 0..self.cols {
-                let a = self[(i, k)];
+        if self.cols == 0 || b.cols == 0 {
+            return c;
+        }
+        let rows = self.data.chunks_exact(self.cols);
+        for (arow, crow) in rows.zip(c.data.chunks_exact_mut(b.cols)) {
+            for (&a, brow) in arow.iter().zip(b.data.chunks_exact(b.cols)) {
                 if a == 0.0 {
                     continue;
                 }
-                for j in 0..b.cols {
-                    c.data[i * b.cols + j] += a * b.data[k * b.cols + j];
+                for (cj, bj) in crow.iter_mut().zip(brow) {
+                    *cj += a * bj;
                 }
             }
         }
@@ -86,8 +93,16 @@ impl Mat {
     }
 
     /// (A + Aᵀ)/2: keeps Riccati iterates exactly symmetric against round-off drift.
+    /// One pass, with the operations of `self.add(&self.transpose()).scale(0.5)` per entry.
     pub fn symmetrised(&self) -> Mat {
-        self.add(&self.transpose()).scale(0.5)
+        let n = self.rows;
+        let mut c = Mat::zeros(n, n);
+        for i in 0..n {
+            for j in 0..n {
+                c.data[i * n + j] = (self.data[i * n + j] + self.data[j * n + i]) * 0.5;
+            }
+        }
+        c
     }
 
     /// The inverse by Gauss–Jordan elimination with partial pivoting; `None` when a pivot is
@@ -97,6 +112,7 @@ impl Mat {
         let mut a = self.clone();
         let mut inv = Mat::identity(n);
         let tiny = 1e-14 * self.norm_inf().max(f64::MIN_POSITIVE);
+        let (mut pivot_a, mut pivot_inv) = (vec![0.0; n], vec![0.0; n]);
         for col in 0..n {
             let (pivot, best) = (col..n)
                 .map(|r| (r, a[(r, col)].abs()))
@@ -111,18 +127,27 @@ impl Mat {
                 }
             }
             let p = a[(col, col)];
-            for j in 0..n {
-                a[(col, j)] /= p;
-                inv[(col, j)] /= p;
-            }
-            for r in 0..n {
-                let f = a[(r, col)];
+            a.data[col * n..(col + 1) * n]
+                .iter_mut()
+                .for_each(|x| *x /= p);
+            inv.data[col * n..(col + 1) * n]
+                .iter_mut()
+                .for_each(|x| *x /= p);
+            // The pivot rows do not change while the other rows are reduced, so copies of
+            // them give the same values and let the row updates run over whole slices.
+            pivot_a.copy_from_slice(&a.data[col * n..(col + 1) * n]);
+            pivot_inv.copy_from_slice(&inv.data[col * n..(col + 1) * n]);
+            let rows = a.data.chunks_exact_mut(n).zip(inv.data.chunks_exact_mut(n));
+            for (r, (ar, ir)) in rows.enumerate() {
+                let f = ar[col];
                 if r == col || f == 0.0 {
                     continue;
                 }
-                for j in 0..n {
-                    a.data[r * n + j] -= f * a.data[col * n + j];
-                    inv.data[r * n + j] -= f * inv.data[col * n + j];
+                for (x, p) in ar.iter_mut().zip(&pivot_a) {
+                    *x -= f * p;
+                }
+                for (x, p) in ir.iter_mut().zip(&pivot_inv) {
+                    *x -= f * p;
                 }
             }
         }
@@ -192,10 +217,9 @@ pub(crate) fn dare_single_input(a: &Mat, b: &Mat, q: &Mat, r: f64) -> Option<Mat
     for _ in 0..60 {
         let w_inv = Mat::identity(n).add(&gk.mul(&hk)).inverse()?;
         let a_w = ak.mul(&w_inv);
-        let g_next = gk.add(&a_w.mul(&gk).mul(&ak.transpose())).symmetrised();
-        let h_next = hk
-            .add(&ak.transpose().mul(&hk).mul(&w_inv).mul(&ak))
-            .symmetrised();
+        let ak_t = ak.transpose();
+        let g_next = gk.add(&a_w.mul(&gk).mul(&ak_t)).symmetrised();
+        let h_next = hk.add(&ak_t.mul(&hk).mul(&w_inv).mul(&ak)).symmetrised();
         ak = a_w.mul(&ak);
         let change = h_next.sub(&hk).norm_inf();
         let size = h_next.norm_inf();
