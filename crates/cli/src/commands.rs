@@ -486,13 +486,14 @@ pub fn vehicle_check(file: &str) -> Result<(), crate::error::CliError> {
 }
 
 /// A warning when the vehicle's fastest mode has |λ|·h above [`MODE_RATE_WARNING_SHARE`] of
-/// [`MAX_RATE_TIMES_STEP`] at the default plant step, naming the mode and its field.
+/// [`MAX_RATE_TIMES_STEP`] at the acceptance step [`DEFAULT_PLANT_STEP_S`] (2 ms), naming the
+/// mode and its field.
 pub fn mode_warning(v: &Vehicle) -> Option<String> {
     let mode = v.fastest_mode();
     let lh = mode.rate_per_s * DEFAULT_PLANT_STEP_S;
     (lh > MODE_RATE_WARNING_SHARE * MAX_RATE_TIMES_STEP).then(|| {
         format!(
-            "field `{}`: the {} has |λ|·h = {lh:.3} at the plant step {DEFAULT_PLANT_STEP_S} s, {:.0} % of the limit {MAX_RATE_TIMES_STEP}; a little stiffer or lighter and the file is refused (a run's accuracy also suffers near the limit)",
+            "field `{}`: the {} has |λ|·h = {lh:.3} at the acceptance step {DEFAULT_PLANT_STEP_S} s, {:.0} % of the limit {MAX_RATE_TIMES_STEP}; a little stiffer or lighter and the file is refused (a run's accuracy also suffers near the limit)",
             mode.field,
             mode.mode,
             100.0 * lh / MAX_RATE_TIMES_STEP
@@ -590,14 +591,17 @@ pub fn describe(v: &Vehicle) -> String {
             _ => {}
         }
     }
+    // The vehicle runs at its own default step (5 ms where its modes and steering lag allow
+    // it), while acceptance is judged at the fixed 2 ms step: both are shown.
     let mode = v.fastest_mode();
+    let h = multiaxle_plant::default_step_s(v);
     let _ = writeln!(
         s,
-        "fastest mode                 {}: {:.1} rad/s, |λ|·h = {:.3} at h = {} s (limit {MAX_RATE_TIMES_STEP})",
+        "fastest mode                 {}: {:.1} rad/s, |λ|·h = {:.3} at its default step h = {h} s; {:.3} at the acceptance step {DEFAULT_PLANT_STEP_S} s (limit {MAX_RATE_TIMES_STEP})",
         mode.mode,
         mode.rate_per_s,
+        mode.rate_per_s * h,
         mode.rate_per_s * DEFAULT_PLANT_STEP_S,
-        DEFAULT_PLANT_STEP_S
     );
     let _ = writeln!(s, "\naxle  x from CG [m]  L_ik [m]  ratio ρ  static load/wheel [N]  (share of m·g)  C_axle [N/rad]");
     let weight = v.total_mass_kg * g;
