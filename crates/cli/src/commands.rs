@@ -1,5 +1,5 @@
 //! The subcommands' bodies. Each returns its error for the user with the error's causes
-//! ([`CliError`]); `main` prints the chain and exits non-zero.
+//! ([`CliError`](crate::error::CliError)); `main` prints the chain and exits non-zero.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
