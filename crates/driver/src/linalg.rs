@@ -247,6 +247,42 @@ mod tests {
         }
     }
 
+    /// The row-slice product gives the bits of the plain indexed triple loop (same order of
+    /// operations per entry, zeros of the left factor skipped), here on a 7 × 5 by 5 × 3
+    /// product with zeros and values of mixed magnitude.
+    #[test]
+    fn product_matches_the_indexed_loop_to_the_bit() {
+        let v = |i: usize| ((i * 37 % 11) as f64 - 5.0) * 10f64.powi((i % 7) as i32 - 3) / 3.0;
+        let a = Mat {
+            rows: 7,
+            cols: 5,
+            data: (0..35)
+                .map(|i| if i % 4 == 0 { 0.0 } else { v(i) })
+                .collect(),
+        };
+        let b = Mat {
+            rows: 5,
+            cols: 3,
+            data: (0..15).map(|i| v(i + 50)).collect(),
+        };
+        let mut want = Mat::zeros(7, 3);
+        for i in 0..7 {
+            for k in 0..5 {
+                if a[(i, k)] != 0.0 {
+                    for j in 0..3 {
+                        want[(i, j)] += a[(i, k)] * b[(k, j)];
+                    }
+                }
+            }
+        }
+        let got = a.mul(&b);
+        assert!(got
+            .data
+            .iter()
+            .zip(&want.data)
+            .all(|(g, w)| g.to_bits() == w.to_bits()));
+    }
+
     #[test]
     fn inverse_of_a_known_matrix() {
         // [[4, 7], [2, 6]]⁻¹ = [[0.6, −0.7], [−0.2, 0.4]] (det 10).
