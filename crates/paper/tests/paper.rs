@@ -6,6 +6,8 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+// The report's browser-test helper (one copy for both crates' tests).
+#[path = "../../report/tests/common/mod.rs"]
 mod common;
 use common::{chromium, chromium_available};
 

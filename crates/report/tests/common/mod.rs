@@ -1,4 +1,5 @@
-//! Headless Chromium for the browser tests of the report and the replay.
+//! Headless Chromium for the browser tests of the report, the replay and the paper (the paper
+//! crate's tests include this file by path).
 #![allow(dead_code)]
 
 use std::io::Write;
