@@ -39,15 +39,17 @@ pub fn context(message: impl Into<String>, source: impl Into<CliError>) -> CliEr
 }
 
 /// What `main` prints for `e`: `error: <e>`, then `caused by: <cause>` for each error of the
-/// source chain. A cause whose text the line above already contains is not printed again:
-/// some library errors spell out their source in their own message and also return it.
+/// source chain. A cause whose text ends the line above is not printed again: some library
+/// errors spell out their source at the end of their own message (`"plant step: {0}"`) and
+/// also return it. (Only a suffix counts, so that a short cause that merely occurs inside the
+/// line above is still shown.)
 pub fn report(e: &(dyn Error + 'static)) -> String {
     let mut text = format!("error: {e}");
     let mut shown = e.to_string();
     let mut cause = e.source();
     while let Some(c) = cause {
         let line = c.to_string();
-        if !shown.contains(&line) {
+        if !shown.ends_with(&line) {
             text.push_str("\ncaused by: ");
             text.push_str(&line);
         }

@@ -105,7 +105,8 @@ impl PlantParams {
 }
 
 /// The coarse plant step a vehicle may take by default \[s\]: it divides the 10 ms driver
-/// and controller periods.
+/// period and the default 10 ms controller period (a vehicle whose own controller period it
+/// does not divide keeps 2 ms, see [`default_step_s`]).
 pub const COARSE_STEP_S: f64 = 5e-3;
 
 /// Largest |λ|·h of the fastest mode at which a vehicle takes [`COARSE_STEP_S`] \[–\]: half
@@ -115,7 +116,9 @@ pub const COARSE_MAX_RATE_TIMES_STEP: f64 = 0.25;
 
 /// A vehicle's default plant step \[s\]: [`COARSE_STEP_S`] when its fastest mode allows it
 /// (|λ|·h ≤ [`COARSE_MAX_RATE_TIMES_STEP`]) and its steering actuator has a lag of at least
-/// two coarse steps, otherwise the plant's default (2 ms, [`IntegrationParams::default`]).
+/// two coarse steps and it divides the vehicle's controller period
+/// (`controller.sample_time_s`), otherwise the plant's default (2 ms,
+/// [`IntegrationParams::default`]).
 ///
 /// Why the lag: a lag-free actuator turns every 10 ms driver command into a step of the wheel
 /// angles, and the tire forces after such a step are resolved by the plant step alone; the
@@ -127,9 +130,53 @@ pub const COARSE_MAX_RATE_TIMES_STEP: f64 = 0.25;
 pub fn default_step_s(vehicle: &Vehicle) -> f64 {
     let lag_s = vehicle.spec.steering.actuator_time_constant_s;
     let rate = vehicle.fastest_mode().rate_per_s;
-    if rate * COARSE_STEP_S <= COARSE_MAX_RATE_TIMES_STEP && lag_s >= 2.0 * COARSE_STEP_S {
+    // The runner refuses a plant step that does not divide the controller period; a vehicle
+    // file that ran at 2 ms must not be refused because of the coarse default.
+    let periods = vehicle.spec.controller.sample_time_s / COARSE_STEP_S;
+    let divides = periods >= 1.0 && (periods - periods.round()).abs() <= 1e-9 * periods;
+    if rate * COARSE_STEP_S <= COARSE_MAX_RATE_TIMES_STEP && lag_s >= 2.0 * COARSE_STEP_S && divides
+    {
         COARSE_STEP_S
     } else {
         IntegrationParams::default().step_s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with_sample_time(name: &str, sample_time_s: f64) -> Vehicle {
+        let mut v = Vehicle::builtin(name).unwrap();
+        v.spec.controller.sample_time_s = sample_time_s;
+        v
+    }
+
+    #[test]
+    fn the_coarse_step_is_taken_only_where_it_divides_the_controller_period() {
+        let default = IntegrationParams::default().step_s;
+        // The default vehicle at its 10 ms period, and at 15 ms (three coarse steps).
+        assert_eq!(
+            default_step_s(&with_sample_time("paper-8x8", 0.01)),
+            COARSE_STEP_S
+        );
+        assert_eq!(
+            default_step_s(&with_sample_time("paper-8x8", 0.015)),
+            COARSE_STEP_S
+        );
+        // 4 ms and 3 ms are not multiples of 5 ms (the runner would refuse the coarse step),
+        // and a period shorter than the coarse step cannot hold it.
+        for t in [0.004, 0.003, 0.007] {
+            assert_eq!(
+                default_step_s(&with_sample_time("paper-8x8", t)),
+                default,
+                "{t}"
+            );
+        }
+        // The lag-free car keeps the fine step whatever its period.
+        assert_eq!(
+            default_step_s(&with_sample_time("car-2axle", 0.01)),
+            default
+        );
     }
 }

@@ -238,7 +238,13 @@ impl<R: Recorder> Simulation<R> {
             },
             metrics: {
                 let mut m = MetricSamples::default();
-                m.begin(n_wheels, rates.steps / rates.controller + 2);
+                // Reserved up to the time series' row limit only: a 600 s run at a 0.1 ms
+                // period would otherwise reserve ~0.6 GB before its first step.
+                let periods = rates.steps / rates.controller;
+                m.begin(
+                    n_wheels,
+                    periods.min(multiaxle_scenario::MAX_OUTPUT_ROWS) + 2,
+                );
                 m
             },
             wear: VehicleWear::new(vehicle.axles.len()),

@@ -500,8 +500,11 @@ impl Plan {
         }
         let k = k - self.fixed.len();
         if let Some(g) = self.grid.get(k) {
+            // A `faults` axis that is not listed was written as `combinations`.
             let field = if g.listed {
                 format!("grid[{k}].values[0]")
+            } else if g.param.target == Target::Faults {
+                format!("grid[{k}].combinations")
             } else {
                 format!("grid[{k}].start")
             };

@@ -148,6 +148,23 @@ fn fault_settings_without_a_fault_set_or_a_set_without_its_time_are_refused() {
 }
 
 #[test]
+fn a_bad_first_combination_names_the_combinations_field() {
+    // A derated motor needs a fraction: the first expanded set (1l) fails its scenario checks,
+    // and the error must point at the field the plan has, not at a range's `start`.
+    let text = plan_text(
+        "paper-8x8",
+        "[[grid]]\nparam = \"faults\"\ncombinations = [1]\n",
+    )
+    .replace(
+        "\"fault.at_s\" = 0.8\n",
+        "\"fault.at_s\" = 0.8\n\"fault.kind\" = \"derated\"\n",
+    );
+    let e = Plan::from_source("faults.toml", &text, &data_dir()).unwrap_err();
+    assert_eq!(e.field, "grid[0].combinations", "{e}");
+    assert!(e.message.contains("fraction"), "{e}");
+}
+
+#[test]
 fn the_fault_settings_become_the_scenario_fault_events() {
     let body = "\"fault.kind\" = \"derated\"\n\"fault.fraction\" = 0.25\n\
                 \"fault.detected\" = false\n\n[[grid]]\nparam = \"faults\"\n\
