@@ -29,8 +29,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
         results.push(measure(&case, args.repeat)?);
     }
     if args.json {
-        let list: Vec<_> = results.iter().map(|m| m.record()).collect();
-        let text = serde_json::to_string_pretty(&list).map_err(|e| e.to_string())?;
+        let text = serde_json::to_string_pretty(&results).map_err(|e| e.to_string())?;
         println!("{text}");
         return Ok(());
     }

@@ -47,7 +47,8 @@ pub fn standard_cases() -> Vec<Case> {
     ]
 }
 
-/// The speed of one case.
+/// The speed of one case; `multiaxle bench --json` prints the fields up to `step_seconds`,
+/// in this order.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Measurement {
     /// Case name.
@@ -63,42 +64,14 @@ pub struct Measurement {
     /// The plant's integration step \[s\].
     pub step_seconds: f64,
     /// Plant steps of the run.
+    #[serde(skip)]
     pub steps: u64,
     /// Tires of the vehicle.
+    #[serde(skip)]
     pub tires: usize,
     /// Repeats timed.
+    #[serde(skip)]
     pub repeats: usize,
-}
-
-/// What `multiaxle bench --json` prints for a case, in this field order.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Record {
-    /// Case name.
-    pub name: String,
-    /// Simulated time \[s\].
-    pub sim_seconds: f64,
-    /// Wall-clock time of the fastest repeat \[s\].
-    pub wall_seconds: f64,
-    /// Simulated time over wall time \[–\].
-    pub real_time_factor: f64,
-    /// Wall time over (plant steps × tires) \[ns\].
-    pub ns_per_tire_step: f64,
-    /// The plant's integration step \[s\] (a tire-step covers this much simulated time).
-    pub step_seconds: f64,
-}
-
-impl Measurement {
-    /// The fields of the JSON output.
-    pub fn record(&self) -> Record {
-        Record {
-            name: self.name.clone(),
-            sim_seconds: self.sim_seconds,
-            wall_seconds: self.wall_seconds,
-            real_time_factor: self.real_time_factor,
-            ns_per_tire_step: self.ns_per_tire_step,
-            step_seconds: self.step_seconds,
-        }
-    }
 }
 
 /// Times `case` on the default vehicle, `repeats` times (at least once).
