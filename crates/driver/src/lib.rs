@@ -7,6 +7,8 @@
 //!   total drive-force demand.
 //! - [`Driver`]: one steering law and one speed controller, stepped once per controller
 //!   period with [`DriverInputs`] and giving a [`DriverOutput`].
+//! - [`DesignCache`]: gain designs of the optimal preview law shared by many runs of one
+//!   vehicle (a sweep), bit for bit those of a fresh design ([`cache`]).
 //! - [`TimeTable`]: a value against time read from two-column CSV ([`table`]), for
 //!   open-loop programs and speed profiles.
 //!
@@ -16,11 +18,13 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod cache;
 pub mod driver;
 mod linalg;
 pub mod optimal;
 pub mod table;
 
+pub use cache::{DesignCache, DesignKey};
 pub use driver::{
     Driver, DriverError, DriverInputs, DriverOutput, HoldRule, PreviewDriver, SpeedController,
     SpeedMode, SpeedOutput, SpeedParams, SteerProgram, Steering, SteeringOutput, SteeringParams,

@@ -44,18 +44,28 @@ impl Mat {
     /// loops run over whole rows (no index arithmetic, no bounds checks) so that the
     /// compiler vectorises across j, which leaves every entry's sequence of operations, and
     /// so its bits, unchanged.
+    ///
+    /// Each row k of b is run over only from its first to its last non-zero column (the
+    /// Riccati iterates of the preview driver are block-sparse: its delay register is a
+    /// shift register). A term left out is a finite a_ik times an exact zero, ±0, and adding
+    /// ±0 leaves every sum as it was: a sum starts at +0 and, rounding to nearest, can only
+    /// become −0 by adding −0 to −0, so it never is −0 and x + (±0) = x for every x (NaN and
+    /// ±∞ included). A non-finite a_ik runs over the whole row, so that ∞·0 still gives NaN.
     pub fn mul(&self, b: &Mat) -> Mat {
         let mut c = Mat::zeros(self.rows, b.cols);
         if self.cols == 0 || b.cols == 0 {
             return c;
         }
+        let spans = nonzero_spans(b);
         let rows = self.data.chunks_exact(self.cols);
         for (arow, crow) in rows.zip(c.data.chunks_exact_mut(b.cols)) {
-            for (&a, brow) in arow.iter().zip(b.data.chunks_exact(b.cols)) {
+            let terms = arow.iter().zip(b.data.chunks_exact(b.cols)).zip(&spans);
+            for ((&a, brow), &(lo, hi)) in terms {
                 if a == 0.0 {
                     continue;
                 }
-                for (cj, bj) in crow.iter_mut().zip(brow) {
+                let (lo, hi) = if a.is_finite() { (lo, hi) } else { (0, b.cols) };
+                for (cj, bj) in crow[lo..hi].iter_mut().zip(&brow[lo..hi]) {
                     *cj += a * bj;
                 }
             }
@@ -107,6 +117,11 @@ impl Mat {
 
     /// The inverse by Gauss–Jordan elimination with partial pivoting; `None` when a pivot is
     /// below 1e-14 of the matrix norm (numerically singular) or a value is not finite.
+    ///
+    /// The reduced matrix is kept only right of the current pivot column: once column k has
+    /// been eliminated, columns ≤ k of it are never read again (pivot search, scaling and
+    /// updates of later steps read columns > k only), so not updating them leaves every
+    /// value that is read, and so the inverse, bit for bit as with whole rows.
     pub fn inverse(&self) -> Option<Mat> {
         let n = self.rows;
         let mut a = self.clone();
@@ -127,7 +142,7 @@ impl Mat {
                 }
             }
             let p = a[(col, col)];
-            a.data[col * n..(col + 1) * n]
+            a.data[col * n + col..(col + 1) * n]
                 .iter_mut()
                 .for_each(|x| *x /= p);
             inv.data[col * n..(col + 1) * n]
@@ -135,7 +150,7 @@ impl Mat {
                 .for_each(|x| *x /= p);
             // The pivot rows do not change while the other rows are reduced, so copies of
             // them give the same values and let the row updates run over whole slices.
-            pivot_a.copy_from_slice(&a.data[col * n..(col + 1) * n]);
+            pivot_a[col + 1..].copy_from_slice(&a.data[col * n + col + 1..(col + 1) * n]);
             pivot_inv.copy_from_slice(&inv.data[col * n..(col + 1) * n]);
             let rows = a.data.chunks_exact_mut(n).zip(inv.data.chunks_exact_mut(n));
             for (r, (ar, ir)) in rows.enumerate() {
@@ -143,7 +158,7 @@ impl Mat {
                 if r == col || f == 0.0 {
                     continue;
                 }
-                for (x, p) in ar.iter_mut().zip(&pivot_a) {
+                for (x, p) in ar[col + 1..].iter_mut().zip(&pivot_a[col + 1..]) {
                     *x -= f * p;
                 }
                 for (x, p) in ir.iter_mut().zip(&pivot_inv) {
@@ -182,6 +197,62 @@ impl Mat {
     }
 }
 
+/// For each row of `m`, the columns \[lo, hi) from its first to its last non-zero entry
+/// (NaN counts as non-zero); (0, 0) for a row of zeros.
+fn nonzero_spans(m: &Mat) -> Vec<(usize, usize)> {
+    m.data
+        .chunks_exact(m.cols)
+        .map(|r| match r.iter().position(|x| *x != 0.0) {
+            None => (0, 0),
+            Some(lo) => (
+                lo,
+                r.len() - r.iter().rev().take_while(|x| **x == 0.0).count(),
+            ),
+        })
+        .collect()
+}
+
+/// A matrix stored by its non-zero entries, row by row in increasing column: for products
+/// with a vector that is applied many times (the preview series), where a dense row loop
+/// would spend most of its time testing the zeros of a sparse matrix.
+pub(crate) struct SparseRows {
+    /// Start of each row's entries in `entries`, and the end of the last.
+    starts: Vec<usize>,
+    /// (column, value) of the non-zero entries.
+    entries: Vec<(usize, f64)>,
+}
+
+impl SparseRows {
+    /// The non-zero entries of `m` (NaN counts as non-zero).
+    pub fn of(m: &Mat) -> Self {
+        let mut starts = Vec::with_capacity(m.rows + 1);
+        let mut entries = Vec::new();
+        starts.push(0);
+        if m.cols > 0 {
+            for row in m.data.chunks_exact(m.cols) {
+                let nz = row.iter().enumerate().filter(|(_, a)| **a != 0.0);
+                entries.extend(nz.map(|(k, &a)| (k, a)));
+                starts.push(entries.len());
+            }
+        } else {
+            starts.resize(m.rows + 1, 0);
+        }
+        Self { starts, entries }
+    }
+
+    /// out = M·x, each entry summed from +0 over the non-zero a_ik in increasing k: the
+    /// operations, and so the bits, of [`Mat::mul`] by the column x.
+    pub fn mul_vec(&self, x: &[f64], out: &mut [f64]) {
+        for (o, w) in out.iter_mut().zip(self.starts.windows(2)) {
+            let mut c = 0.0;
+            for &(k, a) in &self.entries[w[0]..w[1]] {
+                c += a * x[k];
+            }
+            *o = c;
+        }
+    }
+}
+
 impl core::ops::Index<(usize, usize)> for Mat {
     type Output = f64;
     fn index(&self, (i, j): (usize, usize)) -> &f64 {
@@ -216,14 +287,10 @@ pub(crate) fn dare_single_input(a: &Mat, b: &Mat, q: &Mat, r: f64) -> Option<Mat
     let mut hk = q.clone();
     for _ in 0..60 {
         let w_inv = Mat::identity(n).add(&gk.mul(&hk)).inverse()?;
-        let a_w = ak.mul(&w_inv);
         let ak_t = ak.transpose();
-        let g_next = gk.add(&a_w.mul(&gk).mul(&ak_t)).symmetrised();
         let h_next = hk.add(&ak_t.mul(&hk).mul(&w_inv).mul(&ak)).symmetrised();
-        ak = a_w.mul(&ak);
         let change = h_next.sub(&hk).norm_inf();
         let size = h_next.norm_inf();
-        gk = g_next;
         hk = h_next;
         if !hk.is_finite() {
             return None;
@@ -231,6 +298,10 @@ pub(crate) fn dare_single_input(a: &Mat, b: &Mat, q: &Mat, r: f64) -> Option<Mat
         if change <= 1e-13 * size {
             return Some(hk);
         }
+        // A_{k+1} and G_{k+1} only when the iteration goes on (the last step needs H only).
+        let a_w = ak.mul(&w_inv);
+        gk = gk.add(&a_w.mul(&gk).mul(&ak_t)).symmetrised();
+        ak = a_w.mul(&ak);
     }
     None
 }
@@ -281,6 +352,149 @@ mod tests {
             .iter()
             .zip(&want.data)
             .all(|(g, w)| g.to_bits() == w.to_bits()));
+    }
+
+    /// The plain triple loop over every term (no zero skipped) against the span-limited
+    /// product and the sparse matrix-vector product, on block-sparse factors with zero rows,
+    /// zero columns, signed zeros and values of mixed magnitude: the same bits.
+    #[test]
+    fn structured_products_match_the_plain_product_to_the_bit() {
+        let v = |i: usize| ((i * 37 % 11) as f64 - 5.0) * 10f64.powi((i % 7) as i32 - 3) / 3.0;
+        // A shift-register-like pattern: a dense top-left block, a sub-diagonal, a last
+        // column, an empty row and −0 entries.
+        let n = 9;
+        let pattern = |i: usize, j: usize| {
+            (i < 3 && j < 3) || (i > 3 && j + 1 == i) || (i < 3 && j == n - 1) || (i + j) % 5 == 0
+        };
+        let make = |seed: usize, neg_zero: bool| Mat {
+            rows: n,
+            cols: n,
+            data: (0..n * n)
+                .map(|e| {
+                    let (i, j) = (e / n, e % n);
+                    if i == 3 {
+                        0.0
+                    } else if pattern(i, j) {
+                        v(e + seed)
+                    } else if neg_zero && e % 3 == 0 {
+                        -0.0
+                    } else {
+                        0.0
+                    }
+                })
+                .collect(),
+        };
+        let plain = |a: &Mat, b: &Mat| {
+            let mut c = Mat::zeros(a.rows, b.cols);
+            for i in 0..a.rows {
+                for j in 0..b.cols {
+                    let mut s = 0.0;
+                    for k in 0..a.cols {
+                        s += a[(i, k)] * b[(k, j)];
+                    }
+                    c[(i, j)] = s;
+                }
+            }
+            c
+        };
+        let bits = |m: &Mat| m.data.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for (sa, sb) in [(0, 5), (3, 8), (1, 1)] {
+            for neg in [false, true] {
+                let (a, b) = (make(sa, neg), make(sb, !neg));
+                assert_eq!(bits(&a.mul(&b)), bits(&plain(&a, &b)));
+                assert_eq!(
+                    bits(&b.transpose().mul(&a)),
+                    bits(&plain(&b.transpose(), &a))
+                );
+                // The sparse matrix-vector product against the product by a column.
+                let x = Mat {
+                    rows: n,
+                    cols: 1,
+                    data: (0..n)
+                        .map(|k| if k % 4 == 1 { 0.0 } else { v(k + sb) })
+                        .collect(),
+                };
+                let mut out = vec![f64::NAN; n];
+                SparseRows::of(&a).mul_vec(&x.data, &mut out);
+                let want = plain(&a, &x);
+                assert_eq!(
+                    out.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    bits(&want)
+                );
+            }
+        }
+        // A non-finite factor still meets the zeros it multiplies (∞·0 = NaN).
+        let mut a = make(0, false);
+        a[(0, 4)] = f64::INFINITY;
+        let b = make(5, false);
+        let (got, want) = (a.mul(&b), plain(&a, &b));
+        assert!(got
+            .data
+            .iter()
+            .zip(&want.data)
+            .all(|(g, w)| g.to_bits() == w.to_bits() || (g.is_nan() && w.is_nan())));
+    }
+
+    /// Gauss–Jordan on whole rows (the elimination before the reduced matrix was kept right
+    /// of the pivot only), as the reference for the bits of [`Mat::inverse`].
+    fn inverse_whole_rows(m: &Mat) -> Option<Mat> {
+        let n = m.rows;
+        let (mut a, mut inv) = (m.clone(), Mat::identity(n));
+        let tiny = 1e-14 * m.norm_inf().max(f64::MIN_POSITIVE);
+        for col in 0..n {
+            let (pivot, best) = (col..n)
+                .map(|r| (r, a[(r, col)].abs()))
+                .fold((col, -1.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+            if !(best > tiny && best.is_finite()) {
+                return None;
+            }
+            for j in 0..n {
+                a.data.swap(col * n + j, pivot * n + j);
+                inv.data.swap(col * n + j, pivot * n + j);
+            }
+            let p = a[(col, col)];
+            for j in 0..n {
+                a[(col, j)] /= p;
+                inv[(col, j)] /= p;
+            }
+            for r in 0..n {
+                let f = a[(r, col)];
+                if r == col || f == 0.0 {
+                    continue;
+                }
+                for j in 0..n {
+                    let (pa, pi) = (a[(col, j)], inv[(col, j)]);
+                    a[(r, j)] -= f * pa;
+                    inv[(r, j)] -= f * pi;
+                }
+            }
+        }
+        Some(inv)
+    }
+
+    #[test]
+    fn inverse_matches_whole_row_elimination_to_the_bit() {
+        let v = |i: usize| ((i * 37 % 11) as f64 - 5.0) * 10f64.powi((i % 7) as i32 - 3) / 3.0;
+        for (n, seed) in [(1, 0), (5, 3), (9, 7), (21, 1)] {
+            // Diagonally weighted, with zeros and negative pivots (signed zeros in the rows).
+            let m = Mat {
+                rows: n,
+                cols: n,
+                data: (0..n * n)
+                    .map(|e| {
+                        let (i, j) = (e / n, e % n);
+                        match (i == j, (e + seed) % 3) {
+                            (true, _) => -4.0 - v(e + seed).abs(),
+                            (false, 0) => 0.0,
+                            _ => v(e + seed),
+                        }
+                    })
+                    .collect(),
+            };
+            let (got, want) = (m.inverse().unwrap(), inverse_whole_rows(&m).unwrap());
+            let bits = |m: &Mat| m.data.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "n {n}");
+        }
     }
 
     #[test]

@@ -97,7 +97,14 @@
 //! min_speed_mps`] (below it the gains of that speed are held and the preview distances are
 //! those of that speed, so a launch from standstill stays finite) and interpolated linearly;
 //! each grid speed is designed when first needed and kept (deterministic: the result does
-//! not depend on the order in which speeds are visited).
+//! not depend on the order in which speeds are visited). Runs of one vehicle can share
+//! their designs through a [`DesignCache`] ([`OptimalPreviewDriver::sharing_designs`]),
+//! which gives the bits of a fresh design.
+//!
+//! **Cost of a design.** The doubling Riccati iteration and the preview series run on the
+//! structure of the model: the delay register is a shift register, so the iterates are
+//! block-sparse and the products skip their exact-zero blocks (see `linalg`), with the
+//! operations, and so the bits, of the dense products for every entry that is computed.
 //!
 //! **Output chain** (as for the pure-pursuit law): the command (never more than the angle
 //! limit) passes the reaction delay, the neuromuscular lag, the angle limit and the
@@ -114,13 +121,15 @@
 //! the vehicle frame give the same law only for small heading errors: the held tail is
 //! frame-dependent, by 0.1–10 % of the heading gain.
 
+use crate::cache::DesignCache;
 use crate::driver::{
     check, hand_output, usable_step, within_limit_or_zero, DriverError, DriverInputs,
     SteeringOutput, SteeringParams,
 };
-use crate::linalg::{dare_single_input, Mat};
+use crate::linalg::{dare_single_input, Mat, SparseRows};
 use multiaxle_core::LinearVehicle;
 use multiaxle_world::path::Path;
+use std::sync::Arc;
 
 /// Spacing of the speed grid the gains are designed on \[m/s\].
 pub const SPEED_GRID_MPS: f64 = 0.5;
@@ -298,6 +307,12 @@ impl YawFeedForward {
             len: points,
             gains,
         })
+    }
+
+    /// The highest tabulated speed \[m/s\] and the gains \[N·m/rad\] (the key of a
+    /// cached design).
+    pub(crate) fn table(&self) -> (f64, &[f64]) {
+        (self.max_speed_mps, &self.gains[..self.len])
     }
 
     /// G(u) \[N·m/rad\] at speed `u_mps` \[m/s\] (|u| used; held beyond the table).
@@ -561,11 +576,18 @@ pub fn design_gains(
     let mut preview = vec![0.0; n + 1];
     // s_j = (Φ_cᵀ)^{j−1} Cᵀ, C picking y (q = 1); the last offset also stands for the
     // whole unseen road beyond it, Σ_{j ≥ N} (Φ_cᵀ)^{j−1} Cᵀ = (I − Φ_cᵀ)⁻¹ s_N.
+    // The N − 1 products by Φ_cᵀ (mostly zeros: the shift register) use its non-zero
+    // entries only, with the operations, and so the bits, of the dense product.
+    let (phi_ct_nz, gt_nz) = (SparseRows::of(&phi_ct), SparseRows::of(&gt));
     let mut s = Mat::zeros(l.len, 1);
     s[(2, 0)] = 1.0;
+    let mut next = vec![0.0; l.len];
+    let mut dot = [0.0];
     for gain in preview.iter_mut().take(n).skip(1) {
-        *gain = -g * gt.mul(&s)[(0, 0)];
-        s = phi_ct.mul(&s);
+        gt_nz.mul_vec(&s.data, &mut dot);
+        *gain = -g * dot[0];
+        phi_ct_nz.mul_vec(&s.data, &mut next);
+        core::mem::swap(&mut s.data, &mut next);
     }
     let tail = Mat::identity(l.len)
         .sub(&phi_ct)
@@ -594,7 +616,10 @@ pub struct OptimalPreviewDriver {
     path: Path,
     layout: Layout,
     /// Gains per grid speed k·[`SPEED_GRID_MPS`], designed on first use.
-    gains: Vec<Option<PreviewGains>>,
+    gains: Vec<Option<Arc<PreviewGains>>>,
+    /// Where designs come from and go to when shared with other runs
+    /// ([`OptimalPreviewDriver::sharing_designs`]); `None`: designed here.
+    cache: Option<Arc<DesignCache>>,
     /// Past commands, newest first: c_{k−1} … c_{k−n_d}.
     register: Vec<f64>,
     /// Measured state at the current sample (scratch, no allocation per step).
@@ -624,6 +649,21 @@ impl OptimalPreviewDriver {
         vehicle: DesignVehicle,
         path: Path,
     ) -> Result<Self, DriverError> {
+        Self::sharing_designs(params, optimal, vehicle, path, None)
+    }
+
+    /// [`OptimalPreviewDriver::new`] with the gain designs, the set-up design at the lowest
+    /// speed included, taken from `designs` where another run has made them, and kept there
+    /// otherwise (`None`: designed here). The gains are bit for bit those of a fresh design
+    /// (see [`DesignCache`]) and a vehicle the law cannot handle fails here with the same
+    /// error (failed designs are not kept), so neither the run nor its errors change.
+    pub fn sharing_designs(
+        params: SteeringParams,
+        optimal: OptimalPreviewParams,
+        vehicle: DesignVehicle,
+        path: Path,
+        designs: Option<Arc<DesignCache>>,
+    ) -> Result<Self, DriverError> {
         params.validate()?;
         optimal.validate()?;
         check(
@@ -645,6 +685,7 @@ impl OptimalPreviewDriver {
             path,
             layout,
             gains: vec![None; nodes],
+            cache: designs,
             register: vec![0.0; layout.delay],
             x: vec![0.0; layout.len],
             w: vec![0.0; knot_positions(optimal.preview_samples()).len()],
@@ -691,7 +732,11 @@ impl OptimalPreviewDriver {
         let k = k.min(self.gains.len() - 1);
         if self.gains[k].is_none() {
             let u = (k as f64 * SPEED_GRID_MPS).max(self.optimal.min_speed_mps);
-            self.gains[k] = Some(design_gains(&self.vehicle, &self.params, &self.optimal, u)?);
+            let (v, p, o) = (&self.vehicle, &self.params, &self.optimal);
+            self.gains[k] = Some(match &self.cache {
+                Some(c) => c.gains(v, p, o, u)?,
+                None => Arc::new(design_gains(v, p, o, u)?),
+            });
         }
         Ok(k)
     }
@@ -707,7 +752,8 @@ impl OptimalPreviewDriver {
     /// The path's lateral offsets in the vehicle frame at x = u·j·Δt, j = 0 … N, into `w`.
     /// Fills the path-frame state (y, ψ of the CG against the path's foot point F) and the
     /// preview offsets: the path at distances u·j·Δt along F's tangent, in its frame.
-    fn fill_preview(&mut self, i: &DriverInputs, u: f64) {
+    /// Returns the CG's lateral error from the path \[m\] (the projection's, as computed).
+    fn fill_preview(&mut self, i: &DriverInputs, u: f64) -> f64 {
         let foot = self.path.project(i.x_m, i.y_m);
         let f = foot.point;
         let (s, c) = f.heading_rad.sin_cos();
@@ -730,6 +776,7 @@ impl OptimalPreviewDriver {
             let dy = -gx * s + gy * c;
             *wj = if dy.is_finite() { dy } else { 0.0 };
         }
+        e
     }
 
     /// The command for the perceived state at one sample, from the gains at node `k`.
@@ -754,9 +801,10 @@ impl OptimalPreviewDriver {
         Ok(-c)
     }
 
-    /// The undelayed command c \[rad\] for the perceived state (within the angle limit).
-    /// Also refreshes the scratch state and preview.
-    fn decide(&mut self, i: &DriverInputs) -> f64 {
+    /// The undelayed command c \[rad\] for the perceived state (within the angle limit) and
+    /// the CG's lateral error from the path \[m\]. Also refreshes the scratch state and
+    /// preview.
+    fn decide(&mut self, i: &DriverInputs) -> (f64, f64) {
         let u = self.design_speed(i.u_mps);
         let l = self.layout;
         self.x.iter_mut().for_each(|v| *v = 0.0);
@@ -774,7 +822,7 @@ impl OptimalPreviewDriver {
             self.x[inn] = self.out_rad;
         }
         self.x[l.register..l.register + l.delay].copy_from_slice(&self.register);
-        self.fill_preview(i, u);
+        let lateral_error_m = self.fill_preview(i, u);
         let pos = u / SPEED_GRID_MPS;
         let k = pos.floor() as usize;
         let frac = pos - k as f64;
@@ -790,7 +838,8 @@ impl OptimalPreviewDriver {
             // hold the last command rather than steer at random.
             _ => self.command_rad,
         };
-        within_limit_or_zero(c, self.params.max_road_wheel_rad)
+        let c = within_limit_or_zero(c, self.params.max_road_wheel_rad);
+        (c, lateral_error_m)
     }
 
     /// Advances the driver by `dt_s` \[s\]. A new command is decided when the time since the
@@ -802,9 +851,13 @@ impl OptimalPreviewDriver {
         }
         let t0 = *self.first_sample_t.get_or_insert(i.t_s);
         let next = t0 + self.samples as f64 * self.optimal.sample_time_s;
+        // The lateral error of a sample that decides is its decision's own projection of the
+        // same pose (a pure function of it: the same bits), not a second projection.
+        let mut lateral_error_m = None;
         if i.t_s >= next - 1e-9 * self.optimal.sample_time_s.max(dt_s) {
             self.samples = ((i.t_s - t0) / self.optimal.sample_time_s + 1e-6).floor() as u64 + 1;
-            let c = self.decide(i);
+            let (c, e) = self.decide(i);
+            lateral_error_m = Some(e);
             self.command_rad = c;
             self.applied_rad = match self.register.len() {
                 0 => c,
@@ -834,7 +887,8 @@ impl OptimalPreviewDriver {
             steering_wheel_rad: self.out_rad * p.steering_ratio,
             road_wheel_rad: self.out_rad,
             command_rad: self.command_rad,
-            lateral_error_m: self.path.project(i.x_m, i.y_m).lateral_error_m,
+            lateral_error_m: lateral_error_m
+                .unwrap_or_else(|| self.path.project(i.x_m, i.y_m).lateral_error_m),
         };
         self.last
     }

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 
 use multiaxle_scenario::{FaultEvent, FaultKind, Scenario};
 use multiaxle_sim::assemble::{controller_params, DriveVariant};
-use multiaxle_sim::run::{run_with_params, Outcome, RunOptions, Summary};
+use multiaxle_sim::run::{run_with_params, Outcome, Summary};
 use multiaxle_sim::signals::wheel_label;
 use multiaxle_vehicle::Vehicle;
 
@@ -201,6 +201,9 @@ pub fn run(
         "beyond the paper: {} allocation and fault runs",
         jobs.len()
     ));
+    // The runs are of one vehicle and one driver: its gain designs are shared (bit for bit
+    // those of a fresh design, see `jobs::shared_designs`).
+    let options = crate::jobs::shared_designs();
     let results = run_jobs(&jobs, 0, &|_, _| {}, &|job: &Job| {
         let p = job.variant.apply(&params);
         run_with_params(
@@ -208,7 +211,7 @@ pub fn run(
             vehicle,
             &p,
             job.variant.kind,
-            &RunOptions::default(),
+            &options,
             &mut |_| {},
         )
         .map(|r| r.summary)

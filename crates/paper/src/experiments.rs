@@ -423,6 +423,8 @@ struct Inputs<'a> {
     dlc: Scenario,
     sine: Scenario,
     steps: Vec<Scenario>,
+    /// Options of the DLC runs: their driver gain designs shared ([`crate::jobs::shared_designs`]).
+    designs: RunOptions,
 }
 
 /// The linear-model results (Figs. 2, 5, 7, 8; E2): the gains against speed, the speeds
@@ -502,7 +504,7 @@ fn run_job(job: &Job, inp: &Inputs) -> Result<JobOut, ExperimentError> {
             let var = &inp.variants[i];
             let sc = var.scenario(&inp.dlc);
             let v = var.vehicle(vehicle);
-            let (e, m, c) = run_both(&sc, &v, &RunOptions::default(), &mut |_| {})
+            let (e, m, c) = run_both(&sc, &v, &inp.designs, &mut |_| {})
                 .map_err(err(format!("DLC {}", var.label)))?;
             Ok(JobOut::Dlc(Box::new(DlcRun {
                 variant: var.clone(),
@@ -557,6 +559,7 @@ pub fn run_experiments(
     progress("linear model: gains against speed (Figs. 2, 5, 7, 8)");
     let (gains, gff_sign_changes_kmh, fuzzy) = linear_results(vehicle)?;
     let inp = Inputs {
+        designs: crate::jobs::shared_designs(),
         vehicle,
         variants: std::iter::once(DlcVariant::baseline())
             .chain(options.dlc_variants.iter().cloned())

@@ -4,7 +4,22 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
+use multiaxle_sim::run::RunOptions;
+use multiaxle_sim::DesignCache;
+
 use crate::experiments::ExperimentError;
+
+/// Run options whose driver gain designs are shared, through one new [`DesignCache`], by
+/// every run they are given to: the paper's runs are of one vehicle and one driver, so most
+/// designs repeat. A cached design is bit for bit a fresh one, so the paper's numbers do not
+/// depend on it (nor on the order in which the worker threads fill it); the cache is bounded
+/// and is dropped with the options.
+pub(crate) fn shared_designs() -> RunOptions {
+    RunOptions {
+        design_cache: Some(std::sync::Arc::new(DesignCache::default())),
+        ..RunOptions::default()
+    }
+}
 
 /// Worker threads for `threads` (0: one per core), at most one per job.
 fn workers(threads: usize, jobs: usize) -> usize {

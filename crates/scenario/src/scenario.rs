@@ -89,6 +89,7 @@ use multiaxle_driver::optimal::{
     DesignVehicle, InternalModel, OptimalPreviewDriver, OptimalPreviewParams, YawFeedForward,
 };
 use multiaxle_driver::table::{parse_csv, TimeTable};
+use multiaxle_driver::DesignCache;
 use multiaxle_world::path::{BodyRect, Circle, Cone, Iso3888Layout, Line, Path, SmoothDlc};
 
 /// Standard gravity \[m/s²\] (for μg in the lane-change sizing).
@@ -1271,6 +1272,17 @@ impl Scenario {
 
     /// The complete driver for this scenario and vehicle.
     pub fn build_driver(&self, ctx: &DriverContext) -> Result<Driver, DriverError> {
+        self.build_driver_sharing(ctx, None)
+    }
+
+    /// [`Scenario::build_driver`] with an optimal preview driver's gain designs, its set-up
+    /// design included, taken from and kept in `designs` (see [`DesignCache`]): the same
+    /// driver, bit for bit, and the same error for a vehicle the law cannot handle.
+    pub fn build_driver_sharing(
+        &self,
+        ctx: &DriverContext,
+        designs: Option<std::sync::Arc<DesignCache>>,
+    ) -> Result<Driver, DriverError> {
         let mut p = self.steering;
         if !self.wheelbase_overridden {
             p.wheelbase_m = ctx.wheelbase_m;
@@ -1282,7 +1294,7 @@ impl Scenario {
             None if self.steering_law == SteeringLaw::PurePursuit => Steering::Preview(
                 PreviewDriver::new(p, self.reference_path(), ctx.min_step_s)?,
             ),
-            None => Steering::OptimalPreview(Box::new(OptimalPreviewDriver::new(
+            None => Steering::OptimalPreview(Box::new(OptimalPreviewDriver::sharing_designs(
                 p,
                 self.optimal,
                 DesignVehicle {
@@ -1294,6 +1306,7 @@ impl Scenario {
                     },
                 },
                 self.reference_path(),
+                designs,
             )?)),
             Some(program) => {
                 p.validate()?;

@@ -20,5 +20,6 @@ pub mod run;
 pub mod signals;
 pub mod simulation;
 
+pub use multiaxle_driver::DesignCache;
 pub use record::{MetricSamples, Recorder};
 pub use simulation::{ExternalInputs, InputError, Simulation, Status};

@@ -117,6 +117,11 @@ pub struct RunOptions {
     /// converged in the step. It must divide the driver's and the controller's sample
     /// periods (10 ms by default).
     pub plant_step_s: Option<f64>,
+    /// Share the optimal preview driver's gain designs with other runs through this cache
+    /// (a sweep's, the paper's): designs another run made are reused, this run's are kept.
+    /// The gains, and so every output of the run, are bit for bit those without it (see
+    /// [`multiaxle_driver::DesignCache`]); `None` designs them in the run.
+    pub design_cache: Option<std::sync::Arc<multiaxle_driver::DesignCache>>,
 }
 
 /// Why a run could not start (a run that starts and then fails is an [`Outcome`]).

@@ -857,7 +857,7 @@ fn build_driver(
         yaw_feedforward,
     };
     let mut driver = scenario
-        .build_driver(&ctx)
+        .build_driver_sharing(&ctx, options.design_cache.clone())
         .map_err(DriverSetupError::Scenario)?;
     if let Some(trace) = &options.speed_trace {
         let table = TimeTable::new(trace).map_err(DriverSetupError::SpeedTrace)?;

@@ -2,9 +2,11 @@
 //! run, and its row of the results table.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::Arc;
 
 use multiaxle_control::fuzzy::{FuzzyConfig, FuzzyVariable, Membership, MAX_SETS};
 use multiaxle_control::ControllerParams;
+use multiaxle_driver::DesignCache;
 use multiaxle_scenario::Scenario;
 use multiaxle_sim::assemble::{controller_params, DriveVariant};
 use multiaxle_sim::run::{run_recorded, ControllerKind, FailureKind, Outcome, RunOptions, Summary};
@@ -267,7 +269,11 @@ enum RunEnd {
     Panic(String),
 }
 
-fn run_one(plan: &Plan, assignment: &[(Param, toml::Value)]) -> RunEnd {
+fn run_one(
+    plan: &Plan,
+    assignment: &[(Param, toml::Value)],
+    cache: Option<&Arc<DesignCache>>,
+) -> RunEnd {
     let inputs = match build_inputs(plan, assignment) {
         Ok(i) => i,
         Err(e) => return RunEnd::Error(e),
@@ -285,7 +291,10 @@ fn run_one(plan: &Plan, assignment: &[(Param, toml::Value)]) -> RunEnd {
             &inputs.vehicle,
             &params,
             inputs.controller,
-            &RunOptions::default(),
+            &RunOptions {
+                design_cache: cache.cloned(),
+                ..RunOptions::default()
+            },
             (),
             &mut |_| {},
         )
@@ -325,6 +334,17 @@ fn opt(x: Option<f64>) -> String {
 /// Runs run `id` of `plan` and returns its row of the results table as one CSV line with its
 /// newline. Deterministic: the same plan and id give the same bytes.
 pub fn execute(plan: &Plan, id: usize) -> String {
+    execute_with(plan, id, None)
+}
+
+/// [`execute`] with the driver's gain designs shared through `cache` with the other runs
+/// that use it (the runs of a sweep: they are of one vehicle, so most designs repeat). The
+/// same bytes as [`execute`]: a cached design is bit for bit a fresh one.
+pub fn execute_cached(plan: &Plan, id: usize, cache: &Arc<DesignCache>) -> String {
+    execute_with(plan, id, Some(cache))
+}
+
+fn execute_with(plan: &Plan, id: usize, cache: Option<&Arc<DesignCache>>) -> String {
     let assignment = plan.assignment(id);
     let controller = assignment
         .iter()
@@ -350,7 +370,7 @@ pub fn execute(plan: &Plan, id: usize) -> String {
         m.resize(METRIC_COLUMNS.len(), String::new());
         m
     };
-    let metrics = match run_one(plan, &assignment) {
+    let metrics = match run_one(plan, &assignment, cache) {
         RunEnd::Error(e) => empty_metrics("error", e),
         RunEnd::Panic(e) => empty_metrics("panic", e),
         RunEnd::Ran(s) => {

@@ -11,8 +11,10 @@ use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError};
-use std::sync::{Condvar, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
+
+use multiaxle_driver::DesignCache;
 
 use crate::plan::Plan;
 use crate::{exec, SweepError};
@@ -118,10 +120,14 @@ pub fn run_in_chunks(
         window: (64 * threads).max(4096),
     };
     let (tx, rx) = sync_channel::<Done>(4 * threads);
+    // One cache of the driver's gain designs for all the workers of this call (the runs are
+    // of one vehicle); bounded, and dropped when the sweep ends.
+    let designs = Arc::new(DesignCache::default());
     std::thread::scope(|s| {
         for _ in 0..threads {
             let tx = tx.clone();
             let shared = &shared;
+            let designs = &designs;
             s.spawn(move || loop {
                 let p = shared.next.fetch_add(1, Ordering::Relaxed);
                 if p >= todo.len() || !shared.admit(p) {
@@ -129,8 +135,10 @@ pub fn run_in_chunks(
                 }
                 // A panic of the simulation is a row already (see `exec`); one anywhere else
                 // is reported, not left to block the writer waiting for this row.
-                let row = catch_unwind(AssertUnwindSafe(|| exec::execute(plan, todo[p])))
-                    .map_err(|e| exec::panic_message(&*e));
+                let row = catch_unwind(AssertUnwindSafe(|| {
+                    exec::execute_cached(plan, todo[p], designs)
+                }))
+                .map_err(|e| exec::panic_message(&*e));
                 if tx.send((p, row)).is_err() {
                     break;
                 }

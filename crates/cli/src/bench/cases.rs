@@ -27,10 +27,14 @@ pub struct Case {
     pub scenario: &'static str,
     /// Which drive.
     pub controller: ControllerKind,
+    /// The driver's gain designs come from a cache shared by the repeats (as by the runs of
+    /// a sweep), filled by one untimed run first: the cost of a run in a sweep of one vehicle.
+    pub shared_designs: bool,
 }
 
 /// The standard runs: the E-drive double lane change of the default vehicle (the speed
-/// target of the project), the same with the M-drive baseline, and an E-drive step steer.
+/// target of the project), the same with the M-drive baseline, an E-drive step steer, and
+/// the E-drive double lane change with its driver's gain designs shared (a sweep's run).
 pub fn standard_cases() -> Vec<Case> {
     const DLC: &str = include_str!("../../../../scenarios/dlc-80kmh-mu04.toml");
     const STEP: &str = include_str!("../../../../scenarios/step-steer-40kmh-mu08.toml");
@@ -39,11 +43,18 @@ pub fn standard_cases() -> Vec<Case> {
         file,
         scenario,
         controller,
+        shared_designs: false,
+    };
+    let shared = Case {
+        name: "dlc-80kmh-mu04/edrive-shared".into(),
+        shared_designs: true,
+        ..case("dlc-80kmh-mu04.toml", DLC, ControllerKind::Edrive)
     };
     vec![
         case("dlc-80kmh-mu04.toml", DLC, ControllerKind::Edrive),
         case("dlc-80kmh-mu04.toml", DLC, ControllerKind::Mdrive),
         case("step-steer-40kmh-mu08.toml", STEP, ControllerKind::Edrive),
+        shared,
     ]
 }
 
@@ -83,11 +94,17 @@ pub fn measure(case: &Case, repeats: usize) -> Result<Measurement, String> {
     let tires = 2 * vehicle.axles.len();
     let mut best = f64::INFINITY;
     let mut simulated = 0.0;
-    for _ in 0..repeats.max(1) {
+    let opts = RunOptions {
+        design_cache: case
+            .shared_designs
+            .then(|| std::sync::Arc::new(multiaxle_sim::DesignCache::default())),
+        ..RunOptions::default()
+    };
+    let warm_up = usize::from(case.shared_designs);
+    for repeat in 0..repeats.max(1) + warm_up {
         let t0 = Instant::now();
         // A benchmark run keeps its summary, not its time series (`()`), as a sweep does.
         let p = controller_params(&vehicle).map_err(|e| e.to_string())?;
-        let opts = RunOptions::default();
         let r = run_recorded(
             &scenario,
             &vehicle,
@@ -98,7 +115,9 @@ pub fn measure(case: &Case, repeats: usize) -> Result<Measurement, String> {
             &mut |_| {},
         )
         .map_err(|e| format!("{}: {e}", case.name))?;
-        best = best.min(t0.elapsed().as_secs_f64());
+        if repeat >= warm_up {
+            best = best.min(t0.elapsed().as_secs_f64());
+        }
         simulated = r.summary.simulated_s;
     }
     let steps = (simulated / dt).round() as u64;
