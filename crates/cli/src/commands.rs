@@ -48,6 +48,49 @@ pub fn simulate(
     out: Option<&Path>,
     plant_step_s: Option<f64>,
 ) -> Result<(), crate::error::CliError> {
+    let Simulated {
+        written, failures, ..
+    } = simulate_files(scenario, vehicle, choice, out, plant_step_s, true)?;
+    for p in &written {
+        println!("wrote {}", p.display());
+    }
+    // A spin or leaving the course is a result of the experiment (reported, exit 0); a
+    // numerical failure is an error (exit 2). Either way the files above are complete.
+    for (_, f) in &failures {
+        eprintln!("run ended early: {f}");
+    }
+    let numerical = failures
+        .iter()
+        .filter(|(k, _)| *k == multiaxle_sim::run::FailureKind::NonFinite)
+        .count();
+    if numerical == 0 {
+        Ok(())
+    } else {
+        Err(format!("{numerical} run(s) stopped on a non-finite state; the summary says when and which state").into())
+    }
+}
+
+/// What [`simulate_files`] did: the files, the early stops and the summary.
+pub struct Simulated {
+    /// The files of the output folder, in the order `simulate` lists them.
+    pub written: Vec<PathBuf>,
+    /// The runs that ended early, with the line `simulate` prints for each.
+    pub failures: Vec<Failure>,
+    /// The contents of `summary.json`.
+    pub summary: serde_json::Value,
+}
+
+/// The work of `multiaxle simulate` without its messages: the run(s) and the output folder,
+/// committed (complete and on the disk) when this returns. `progress` shows the progress bar
+/// on a terminal.
+pub fn simulate_files(
+    scenario: &Path,
+    vehicle: &str,
+    choice: &ControllerChoice,
+    out: Option<&Path>,
+    plant_step_s: Option<f64>,
+    progress: bool,
+) -> Result<Simulated, crate::error::CliError> {
     use multiaxle_sim::assemble::{controller_params, DriveVariant};
     use multiaxle_sim::run::RunOptions;
     let controller = choice.name;
@@ -80,15 +123,18 @@ pub fn simulate(
     // into place whole at the end (see `StagedDir`): a killed run never leaves a mix of new
     // and old files, and its leftovers are removed by the next run into the same folder.
     let staged = multiaxle_output::StagedDir::new(&target, "summary.json")?;
-    let dir = staged.path().to_path_buf();
-    let bar = progress_bar(&format!("{} on {}", sc.name, v.name()));
+    let bar = if progress {
+        progress_bar(&format!("{} on {}", sc.name, v.name()))
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
     let mut tick = |f: f64| bar.set_position((f * 1000.0) as u64);
     let job = SimJob {
         sc: &sc,
         v: &v,
         params: &params,
         options: &options,
-        dir: &dir,
+        staged: &staged,
     };
     let mut written = Vec::new();
     let mut failures = Vec::new();
@@ -105,48 +151,50 @@ pub fn simulate(
     };
     // The scenario file as run, so that a replay draws this run's course even if a file of
     // the same name elsewhere differs.
-    let copy = dir.join("scenario.toml");
     let source = std::fs::read(scenario)
         .map_err(|e| crate::error::context(format!("{}: cannot read", scenario.display()), e))?;
-    multiaxle_output::write_atomic(&copy, &source)?;
-    written.push(copy);
-    let summary = dir.join("summary.json");
+    written.push(staged.write("scenario.toml", &source)?);
     let text = serde_json::to_string_pretty(&json)?;
-    multiaxle_output::write_atomic(&summary, text.as_bytes())?;
-    written.push(summary);
-    let written: Vec<PathBuf> = written.iter().map(|p| staged.final_path(p)).collect();
+    written.push(staged.write("summary.json", text.as_bytes())?);
+    // Returns once the folder and its files are on the disk (see `StagedDir::commit`).
     staged.commit()?;
-    for p in &written {
-        println!("wrote {}", p.display());
-    }
-    // A spin or leaving the course is a result of the experiment (reported, exit 0); a
-    // numerical failure is an error (exit 2). Either way the files above are complete.
-    for (_, f) in &failures {
-        eprintln!("run ended early: {f}");
-    }
-    let numerical = failures
-        .iter()
-        .filter(|(k, _)| *k == multiaxle_sim::run::FailureKind::NonFinite)
-        .count();
-    if numerical == 0 {
-        Ok(())
-    } else {
-        Err(format!("{numerical} run(s) stopped on a non-finite state; the summary says when and which state").into())
-    }
+    Ok(Simulated {
+        written,
+        failures,
+        summary: json,
+    })
 }
 
 /// What the runs of one `simulate` call share: scenario, vehicle, controller parameters, run
-/// options and the staging folder the files go to.
+/// options and the staged output folder the files go to.
 struct SimJob<'a> {
     sc: &'a multiaxle_scenario::Scenario,
     v: &'a Vehicle,
     params: &'a multiaxle_control::ControllerParams,
     options: &'a multiaxle_sim::run::RunOptions,
-    dir: &'a Path,
+    staged: &'a multiaxle_output::StagedDir,
+}
+
+/// Writes `files` (name, text) into the staged folder; returns their final paths.
+fn write_staged(
+    staged: &multiaxle_output::StagedDir,
+    files: impl IntoIterator<Item = (String, String)>,
+) -> Result<Vec<PathBuf>, multiaxle_output::OutputError> {
+    files
+        .into_iter()
+        .map(|(name, text)| staged.write(name, text.as_bytes()))
+        .collect()
+}
+
+/// The value of a scoped thread, its panic passed on.
+fn joined<T>(handle: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    handle
+        .join()
+        .unwrap_or_else(|p| std::panic::resume_unwind(p))
 }
 
 /// A run's early stop: its kind and the line `simulate` prints for it.
-type Failure = (multiaxle_sim::run::FailureKind, String);
+pub type Failure = (multiaxle_sim::run::FailureKind, String);
 
 /// `simulate --controller both`: the E-drive run and the M-drive run at its speed, their
 /// files, plots and comparison line; returns the summary JSON.
@@ -160,17 +208,20 @@ fn simulate_both(
     use multiaxle_sim::run::run_both_with_params;
     let (e, m, c) = run_both_with_params(job.sc, job.v, job.params, job.options, tick)?;
     bar.finish_and_clear();
-    written.extend(multiaxle_report::run_outputs::write_run_files(
-        job.dir, &e, "edrive",
-    )?);
-    written.extend(multiaxle_report::run_outputs::write_run_files(
-        job.dir, &m, "mdrive",
-    )?);
-    written.extend(multiaxle_report::run_outputs::write_run_plots(
-        job.dir,
-        &[("E-drive", &e), ("M-drive", &m)],
-        job.sc,
-    )?);
+    use multiaxle_report::run_outputs::{run_files, run_plots};
+    // The two tables and the plots are formatted on three threads (the CSV text is most of
+    // the work); each file's sync starts as it is written. The order of the list is fixed.
+    let (e_files, m_files, plots) = std::thread::scope(|s| {
+        let e_files = s.spawn(|| write_staged(job.staged, run_files(&e, "edrive")));
+        let m_files = s.spawn(|| write_staged(job.staged, run_files(&m, "mdrive")));
+        let runs = [("E-drive", &e), ("M-drive", &m)];
+        let plots =
+            run_plots(job.staged.target(), &runs, job.sc).and_then(|p| write_staged(job.staged, p));
+        (joined(e_files), joined(m_files), plots)
+    });
+    written.extend(e_files?);
+    written.extend(m_files?);
+    written.extend(plots?);
     for r in [&e, &m] {
         if let multiaxle_sim::run::Outcome::Failed {
             kind,
@@ -209,17 +260,28 @@ fn simulate_one(
     written: &mut Vec<PathBuf>,
     failures: &mut Vec<Failure>,
 ) -> Result<serde_json::Value, crate::error::CliError> {
-    use multiaxle_sim::run::run_with_params;
-    let r = run_with_params(job.sc, job.v, job.params, kind, job.options, tick)?;
+    use multiaxle_report::run_outputs::{run_files_with_csv, run_plots};
+    use multiaxle_sim::run::{run_recorded, RunResult};
+    let recorder = CsvWhileRunning::default();
+    let r = run_recorded(job.sc, job.v, job.params, kind, job.options, recorder, tick)?;
     bar.finish_and_clear();
-    written.extend(multiaxle_report::run_outputs::write_run_files(
-        job.dir, &r, "",
-    )?);
-    written.extend(multiaxle_report::run_outputs::write_run_plots(
-        job.dir,
-        &[(kind.name(), &r)],
-        job.sc,
-    )?);
+    let (timeseries, csv) = r.timeseries.finish();
+    let r = RunResult {
+        summary: r.summary,
+        timeseries,
+        wear: r.wear,
+        metric_samples: r.metric_samples,
+    };
+    // The tables are written on a second thread while this one draws the plots; each file's
+    // sync starts as it is written. The order of the list is fixed.
+    let (files, plots) = std::thread::scope(|s| {
+        let files = s.spawn(|| write_staged(job.staged, run_files_with_csv(&r, "", csv)));
+        let plots = run_plots(job.staged.target(), &[(kind.name(), &r)], job.sc)
+            .and_then(|p| write_staged(job.staged, p));
+        (joined(files), plots)
+    });
+    written.extend(files?);
+    written.extend(plots?);
     if let multiaxle_sim::run::Outcome::Failed {
         kind: failure,
         time_s,
@@ -229,6 +291,77 @@ fn simulate_one(
         failures.push((*failure, format!("stopped at t = {time_s:.3} s: {reason}")));
     }
     Ok(serde_json::to_value(&r.summary)?)
+}
+
+/// Rows a [`CsvWhileRunning`] hands its formatting thread at a time: few enough hand-overs
+/// (a 14 s run at 10 ms is 22) that waking the thread costs nothing against the run.
+const CSV_CHUNK_ROWS: usize = 64;
+
+/// The time series of a run (the rows the plots read), with its CSV text formatted on a
+/// thread of its own while the run goes on: the text is
+/// [`multiaxle_report::run_outputs::timeseries_csv`] of the series, byte for byte (the same
+/// formatter over the same rows in the same order), ready when the run ends.
+#[derive(Default)]
+struct CsvWhileRunning {
+    series: multiaxle_sim::run::TimeSeries,
+    chunk: Vec<Vec<f64>>,
+    rows: Option<std::sync::mpsc::Sender<Vec<Vec<f64>>>>,
+    text: Option<std::thread::JoinHandle<String>>,
+}
+
+impl multiaxle_sim::record::Recorder for CsvWhileRunning {
+    fn begin(&mut self, wheels: usize, instants: usize) {
+        self.series.begin(wheels, instants);
+        let (tx, rx) = std::sync::mpsc::channel::<Vec<Vec<f64>>>();
+        let columns = self.series.columns.clone();
+        let worker = std::thread::Builder::new()
+            .name("timeseries-csv".into())
+            .spawn(move || {
+                let mut csv = multiaxle_report::run_outputs::TimeSeriesCsv::new(&columns, instants);
+                for chunk in rx {
+                    for row in &chunk {
+                        csv.push_row(row);
+                    }
+                }
+                csv.finish()
+            });
+        // Without a thread the text is formatted after the run, from the series.
+        if let Ok(worker) = worker {
+            self.rows = Some(tx);
+            self.text = Some(worker);
+            self.chunk = Vec::with_capacity(CSV_CHUNK_ROWS);
+        }
+    }
+
+    fn record(&mut self, signals: &multiaxle_sim::signals::Signals) {
+        self.series.record(signals);
+        if let (Some(tx), Some(row)) = (&self.rows, self.series.rows.last()) {
+            self.chunk.push(row.clone());
+            if self.chunk.len() == CSV_CHUNK_ROWS {
+                let chunk = std::mem::replace(&mut self.chunk, Vec::with_capacity(CSV_CHUNK_ROWS));
+                if tx.send(chunk).is_err() {
+                    // The thread is gone (it panicked): the join below says so.
+                    self.rows = None;
+                }
+            }
+        }
+    }
+}
+
+impl CsvWhileRunning {
+    /// The series and its CSV text.
+    fn finish(mut self) -> (multiaxle_sim::run::TimeSeries, String) {
+        if let Some(tx) = self.rows.take() {
+            let _ = tx.send(std::mem::take(&mut self.chunk));
+        }
+        let text = match self.text.take() {
+            Some(worker) => worker
+                .join()
+                .unwrap_or_else(|p| std::panic::resume_unwind(p)),
+            None => multiaxle_report::run_outputs::timeseries_csv(&self.series),
+        };
+        (self.series, text)
+    }
 }
 
 /// A progress bar on a terminal; hidden when output is not a terminal.
@@ -833,4 +966,43 @@ pub fn replay(
         html.len() / 1000
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The text formatted while the run goes on is the text formatted from the finished
+    /// series, over more rows than one hand-over so that chunk boundaries are crossed.
+    #[test]
+    fn the_csv_formatted_during_the_run_is_the_csv_of_the_series() {
+        use multiaxle_sim::run::{run_recorded, ControllerKind, RunOptions};
+        let sc = multiaxle_scenario::Scenario::from_source(
+            "short.toml",
+            "name = \"short\"\nduration_s = 2.0\ninitial_speed_kmh = 40.0\n[road]\nmu = 0.8\n\
+             [maneuver]\nkind = \"step_steer\"\nangle_deg = 5.0\nstart_time_s = 0.3\n",
+            Path::new("."),
+        )
+        .unwrap();
+        let v = Vehicle::builtin(multiaxle_vehicle::DEFAULT_VEHICLE).unwrap();
+        let p = multiaxle_sim::assemble::controller_params(&v).unwrap();
+        let r = run_recorded(
+            &sc,
+            &v,
+            &p,
+            ControllerKind::Edrive,
+            &RunOptions::default(),
+            CsvWhileRunning::default(),
+            &mut |_| {},
+        )
+        .unwrap();
+        let (series, text) = r.timeseries.finish();
+        assert!(
+            series.rows.len() > 2 * CSV_CHUNK_ROWS,
+            "{}",
+            series.rows.len()
+        );
+        assert_eq!(text, multiaxle_report::run_outputs::timeseries_csv(&series));
+        assert_eq!(text.lines().count(), 1 + series.rows.len());
+    }
 }

@@ -225,6 +225,76 @@ fn simulate_both_writes_every_output() {
     std::fs::remove_dir_all(&out).unwrap();
 }
 
+/// `simulate` into the folder of an earlier output replaces it whole: the folder then holds
+/// exactly the files the command says it wrote (none of the earlier run's, no temporary
+/// file), and nothing is left beside it (no staging or old folder), for one run and for two.
+#[test]
+fn simulate_replaces_an_earlier_output_whole_with_exactly_the_files_it_lists() {
+    let out = temp_dir("simulate-replace");
+    std::fs::create_dir_all(&out).unwrap();
+    let scenario = out.join("short.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"short\"\nduration_s = 1.5\ninitial_speed_kmh = 40.0\n[road]\nmu = 0.8\n\
+         [maneuver]\nkind = \"step_steer\"\nangle_deg = 5.0\nstart_time_s = 0.3\n",
+    )
+    .unwrap();
+    let dir = out.join("run");
+    let names = |d: &std::path::Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    for controller in ["edrive", "both"] {
+        // An earlier output (it has the marker file) with a file this run does not write.
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("summary.json"), "{}").unwrap();
+        std::fs::write(dir.join("earlier-only.csv"), "x\n").unwrap();
+        let o = multiaxle(&[
+            "simulate",
+            scenario.to_str().unwrap(),
+            "--controller",
+            controller,
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        let stdout = common::ok(&o);
+        let mut listed: Vec<String> = stdout
+            .lines()
+            .filter_map(|l| l.strip_prefix("wrote "))
+            .map(|p| {
+                let p = std::path::Path::new(p);
+                assert_eq!(
+                    p.parent(),
+                    Some(dir.as_path()),
+                    "{controller}: {p:?} is in --out"
+                );
+                p.file_name().unwrap().to_string_lossy().into_owned()
+            })
+            .collect();
+        listed.sort();
+        assert!(listed.len() >= 6, "{controller}: {stdout}");
+        assert_eq!(
+            names(&dir),
+            listed,
+            "{controller}: the folder is what was listed"
+        );
+        for f in &listed {
+            assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 0, "{f}");
+        }
+        assert_eq!(
+            names(&out),
+            ["run", "short.toml"],
+            "{controller}: nothing beside"
+        );
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
 #[test]
 fn replay_writes_a_page_and_refuses_a_bad_run_folder() {
     let out = temp_dir("replay");

@@ -2,7 +2,8 @@
 //! crash never leaves a half-written file that looks whole.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
+use std::sync::Mutex;
 
 /// A failure to write an output file, naming the file.
 #[derive(Debug, thiserror::Error)]
@@ -62,12 +63,26 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 /// one, never a mix; what it leaves behind is a hidden staging (or `.NAME.old-PID`) folder
 /// that the next [`StagedDir::new`] for the same target removes. Dropping an uncommitted
 /// `StagedDir` (an error on the way) removes its staging folder.
+///
+/// Files written with [`StagedDir::write`] are plain files of the staging folder (no
+/// temporary file and rename each: nobody sees the staging folder, and the folder rename is
+/// the atomic step). Each one's sync to the disk starts on a thread of its own as soon as it
+/// is written, so that the syncs overlap each other and the work that produces the next
+/// files; [`StagedDir::commit`] waits for them all and for a sync of the staging folder
+/// before the rename, then syncs the parent folder. When `commit` returns, the new folder
+/// and every file in it are on the disk.
 #[derive(Debug)]
 pub struct StagedDir {
     target: PathBuf,
     staging: PathBuf,
     committed: bool,
+    /// The syncs under way of the files written with [`StagedDir::write`], each with the
+    /// final path of its file (for the error message).
+    syncs: Mutex<Vec<(PathBuf, PendingSync)>>,
 }
+
+/// A file's sync to the disk, running on its own thread.
+type PendingSync = std::thread::JoinHandle<std::io::Result<()>>;
 
 impl StagedDir {
     /// Prepares a staging folder for `target`, first removing stale staging and old folders
@@ -132,6 +147,7 @@ impl StagedDir {
             target: target.to_path_buf(),
             staging,
             committed: false,
+            syncs: Mutex::new(Vec::new()),
         })
     }
 
@@ -152,12 +168,82 @@ impl StagedDir {
             .unwrap_or_else(|_| p.to_path_buf())
     }
 
-    /// Moves the staging folder into place as the target, replacing a previous one whole.
+    /// Writes `bytes` as the file `name` of the folder and starts its sync to the disk in
+    /// the background; returns where the file will be once committed. `name` is a plain file
+    /// name (one component, no `..`, not absolute), so that nothing lands outside the folder;
+    /// a name already written is refused rather than overwritten. The file is not synced
+    /// when this returns: [`StagedDir::commit`] waits for it. May be called from several
+    /// threads at once.
+    pub fn write(&self, name: impl AsRef<Path>, bytes: &[u8]) -> Result<PathBuf, OutputError> {
+        let name = name.as_ref();
+        let final_path = self.target.join(name);
+        let io = |source| OutputError::Io {
+            path: final_path.clone(),
+            source,
+        };
+        let mut parts = name.components();
+        if !matches!(
+            (parts.next(), parts.next()),
+            (Some(Component::Normal(_)), None)
+        ) {
+            return Err(io(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "an output file of a folder needs a plain file name",
+            )));
+        }
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(self.staging.join(name))
+            .map_err(io)?;
+        f.write_all(bytes).map_err(io)?;
+        let sync = std::thread::Builder::new()
+            .name("output-sync".into())
+            .spawn(move || f.sync_all());
+        match sync {
+            Ok(handle) => self
+                .syncs
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push((final_path.clone(), handle)),
+            // Without a thread (the closure and its handle are gone) the sync is done here,
+            // through a handle of the same file.
+            Err(_) => std::fs::File::open(self.staging.join(name))
+                .and_then(|f| f.sync_all())
+                .map_err(io)?,
+        }
+        Ok(final_path)
+    }
+
+    /// Moves the staging folder into place as the target, replacing a previous one whole,
+    /// once its files and the folder itself are on the disk; returns after the parent folder
+    /// (which holds the new name) is synced too, so the new folder survives a crash from
+    /// then on. A file whose sync failed fails the commit, naming the file, and the previous
+    /// folder stays.
     pub fn commit(mut self) -> Result<PathBuf, OutputError> {
         let io = |source| OutputError::Io {
             path: self.target.clone(),
             source,
         };
+        // The staging folder's own entries sync alongside the files' data.
+        let staging = self.staging.clone();
+        let folder_sync = std::thread::Builder::new()
+            .name("output-sync".into())
+            .spawn(move || sync_dir(&staging));
+        let pending = std::mem::take(&mut *self.syncs.lock().unwrap_or_else(|e| e.into_inner()));
+        for (path, handle) in pending {
+            let done = handle
+                .join()
+                .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked")));
+            done.map_err(|source| OutputError::Io { path, source })?;
+        }
+        match folder_sync {
+            Ok(handle) => handle
+                .join()
+                .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked"))),
+            Err(_) => sync_dir(&self.staging),
+        }
+        .map_err(io)?;
         let old = self.staging.with_file_name(format!(
             ".{}.old-{}",
             self.target
@@ -173,10 +259,27 @@ impl StagedDir {
         };
         std::fs::rename(&self.staging, &self.target).map_err(io)?;
         self.committed = true;
+        let parent = self
+            .target
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let synced = sync_dir(parent);
         if had_old {
             let _ = std::fs::remove_dir_all(&old);
         }
+        synced.map_err(io)?;
         Ok(self.target.clone())
+    }
+}
+
+/// Syncs a folder's entries (names created, renamed or removed in it) to the disk. Where
+/// folders cannot be opened or synced as files (not on Unix), there is nothing to do.
+fn sync_dir(dir: &Path) -> std::io::Result<()> {
+    if cfg!(unix) {
+        std::fs::File::open(dir)?.sync_all()
+    } else {
+        Ok(())
     }
 }
 
@@ -223,6 +326,109 @@ mod tests {
             .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
             .collect();
         assert!(hidden.is_empty(), "{hidden:?}");
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    /// The names in `dir`, sorted.
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    fn fresh_root(name: &str) -> PathBuf {
+        let root = std::env::temp_dir().join(format!("multiaxle-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        std::fs::create_dir_all(&root).unwrap();
+        root
+    }
+
+    #[test]
+    fn a_committed_folder_holds_exactly_the_files_written_from_several_threads() {
+        let root = fresh_root("staged-threads");
+        let target = root.join("run");
+        let staged = StagedDir::new(&target, "summary.json").unwrap();
+        let texts: Vec<(String, Vec<u8>)> = (0..8)
+            .map(|i| (format!("f{i}.csv"), vec![b'0' + i as u8; 1000 * (i + 1)]))
+            .collect();
+        let finals: Vec<PathBuf> = std::thread::scope(|s| {
+            let staged = &staged;
+            let handles: Vec<_> = texts
+                .iter()
+                .map(|(name, bytes)| s.spawn(move || staged.write(name, bytes).unwrap()))
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        // Not visible before the commit.
+        assert!(!target.exists());
+        assert_eq!(staged.commit().unwrap(), target);
+        for ((name, bytes), p) in texts.iter().zip(&finals) {
+            assert_eq!(p, &target.join(name), "the final path is inside the target");
+            assert_eq!(&std::fs::read(p).unwrap(), bytes, "{name}");
+        }
+        let mut expected: Vec<String> = texts.iter().map(|(n, _)| n.clone()).collect();
+        expected.sort();
+        assert_eq!(names(&target), expected, "no temporary or other file");
+        assert_eq!(names(&root), ["run"], "no staging or old folder left");
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    #[test]
+    fn a_staged_file_name_cannot_leave_the_folder_or_overwrite_a_file() {
+        let root = fresh_root("staged-names");
+        let target = root.join("run");
+        let staged = StagedDir::new(&target, "summary.json").unwrap();
+        let outside = root.join("escaped.csv");
+        for bad in [
+            "../escaped.csv",
+            outside.to_str().unwrap(),
+            "sub/escaped.csv",
+            "",
+            ".",
+            "..",
+        ] {
+            assert!(staged.write(bad, b"x").is_err(), "{bad:?} refused");
+        }
+        staged.write("a.csv", b"first").unwrap();
+        let again = staged.write("a.csv", b"second").unwrap_err();
+        assert!(again.to_string().contains("a.csv"), "{again}");
+        staged.commit().unwrap();
+        assert_eq!(names(&root), ["run"], "nothing written beside the folder");
+        assert_eq!(names(&target), ["a.csv"]);
+        assert_eq!(std::fs::read(target.join("a.csv")).unwrap(), b"first");
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    #[test]
+    fn an_uncommitted_folder_leaves_the_previous_output_as_it_was_and_nothing_else() {
+        let root = fresh_root("staged-error");
+        let target = root.join("run");
+        let first = StagedDir::new(&target, "summary.json").unwrap();
+        first.write("summary.json", b"{\"run\": 1}").unwrap();
+        first.write("timeseries.csv", b"t_s\n0\n").unwrap();
+        first.commit().unwrap();
+        // A second run fails after writing part of its files (here: it is dropped).
+        let second = StagedDir::new(&target, "summary.json").unwrap();
+        second.write("timeseries.csv", b"t_s\n0\n1\n").unwrap();
+        second.write("fig11.svg", b"<svg/>").unwrap();
+        drop(second);
+        assert_eq!(names(&root), ["run"], "the staging folder is removed");
+        assert_eq!(names(&target), ["summary.json", "timeseries.csv"]);
+        assert_eq!(
+            std::fs::read(target.join("timeseries.csv")).unwrap(),
+            b"t_s\n0\n"
+        );
+        // Without an earlier output there is no folder at all after a failure.
+        let fresh = root.join("fresh");
+        let third = StagedDir::new(&fresh, "summary.json").unwrap();
+        third.write("timeseries.csv", b"t_s\n").unwrap();
+        drop(third);
+        assert!(!fresh.exists());
+        assert_eq!(names(&root), ["run"]);
         std::fs::remove_dir_all(&root).unwrap();
     }
 

@@ -14,24 +14,60 @@ use multiaxle_output::{write_atomic, OutputError};
 /// The CSV text of a time series: shortest round-trip decimal of every value, so that a
 /// value read back is bit-identical to the one simulated.
 pub fn timeseries_csv(ts: &TimeSeries) -> String {
-    let mut s = String::with_capacity(ts.rows.len() * ts.columns.len() * 12 + 1024);
-    s.push_str(&ts.columns.join(","));
-    s.push('\n');
-    let mut buf = ryu::Buffer::new();
+    let mut csv = TimeSeriesCsv::new(&ts.columns, ts.rows.len());
     for row in &ts.rows {
+        csv.push_row(row);
+    }
+    csv.finish()
+}
+
+/// The text of [`timeseries_csv`] built a row at a time, for a writer that formats the rows
+/// as a run records them (on another thread) rather than after it: the same bytes, as long
+/// as the rows come in order.
+pub struct TimeSeriesCsv {
+    text: String,
+    float: ryu::Buffer,
+}
+
+impl std::fmt::Debug for TimeSeriesCsv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TimeSeriesCsv")
+            .field("bytes", &self.text.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl TimeSeriesCsv {
+    /// Starts the text with the header line of `columns`, with room for about `rows` rows.
+    pub fn new(columns: &[String], rows: usize) -> Self {
+        let mut text = String::with_capacity(rows * columns.len() * 12 + 1024);
+        text.push_str(&columns.join(","));
+        text.push('\n');
+        Self {
+            text,
+            float: ryu::Buffer::new(),
+        }
+    }
+
+    /// Appends one row (its values in the column order of the header).
+    pub fn push_row(&mut self, row: &[f64]) {
         for (i, v) in row.iter().enumerate() {
             if i > 0 {
-                s.push(',');
+                self.text.push(',');
             }
             if v.is_finite() {
-                s.push_str(buf.format_finite(*v));
+                self.text.push_str(self.float.format_finite(*v));
             } else {
-                s.push_str("NaN");
+                self.text.push_str("NaN");
             }
         }
-        s.push('\n');
+        self.text.push('\n');
     }
-    s
+
+    /// The text.
+    pub fn finish(self) -> String {
+        self.text
+    }
 }
 
 /// The `wear.csv` text.
@@ -214,6 +250,32 @@ pub fn wear_bars(runs: &[(&str, &RunResult)], title: &str) -> BarChart {
     }
 }
 
+/// The file names and texts of one run's tables, with `suffix` in the names (empty for a
+/// single run): the time series, then the wear, as [`write_run_files`] writes them.
+pub fn run_files(r: &RunResult, suffix: &str) -> [(String, String); 2] {
+    run_files_with_csv(r, suffix, timeseries_csv(&r.timeseries))
+}
+
+/// [`run_files`] with the time-series text already formatted (by [`TimeSeriesCsv`], as the
+/// run recorded its rows): `timeseries_csv` must be [`timeseries_csv`] of the run's series.
+pub fn run_files_with_csv(
+    r: &RunResult,
+    suffix: &str,
+    timeseries_csv: String,
+) -> [(String, String); 2] {
+    let name = |base: &str, ext: &str| {
+        if suffix.is_empty() {
+            format!("{base}.{ext}")
+        } else {
+            format!("{base}_{suffix}.{ext}")
+        }
+    };
+    [
+        (name("timeseries", "csv"), timeseries_csv),
+        (name("wear", "csv"), wear_csv(&r.wear)),
+    ]
+}
+
 /// Writes the files of one run into `dir`, with `suffix` in the time-series and wear file
 /// names (empty for a single run); returns the paths written.
 pub fn write_run_files(
@@ -221,18 +283,41 @@ pub fn write_run_files(
     r: &RunResult,
     suffix: &str,
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let name = |base: &str, ext: &str| {
-        if suffix.is_empty() {
-            dir.join(format!("{base}.{ext}"))
-        } else {
-            dir.join(format!("{base}_{suffix}.{ext}"))
-        }
+    let mut written = Vec::new();
+    for (name, text) in run_files(r, suffix) {
+        let path = dir.join(name);
+        write_atomic(&path, text.as_bytes())?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// The file names and texts of the plots of one or more runs: `fig11.svg` and
+/// `wear_outer.svg`, as [`write_run_plots`] writes them. A plot that cannot be drawn is an
+/// error naming its file in `dir`.
+pub fn run_plots(
+    dir: &Path,
+    runs: &[(&str, &RunResult)],
+    scenario: &Scenario,
+) -> Result<[(String, String); 2], OutputError> {
+    let content = |name: &str| {
+        let path = dir.join(name);
+        move |message| OutputError::Content { path, message }
     };
-    let ts = name("timeseries", "csv");
-    write_atomic(&ts, timeseries_csv(&r.timeseries).as_bytes())?;
-    let wear = name("wear", "csv");
-    write_atomic(&wear, wear_csv(&r.wear).as_bytes())?;
-    Ok(vec![ts, wear])
+    let fig = "fig11.svg";
+    let fig_svg =
+        render_panels_svg(&fig11_charts(runs, scenario), 1, 900, 2300).map_err(content(fig))?;
+    let bars = "wear_outer.svg";
+    let bars_svg = render_bars_svg(
+        &wear_bars(
+            runs,
+            &format!("Outer-tire friction work per axle, {}", scenario.name),
+        ),
+        900,
+        480,
+    )
+    .map_err(content(bars))?;
+    Ok([(fig.into(), fig_svg), (bars.into(), bars_svg)])
 }
 
 /// Writes the plots of one or more runs: `fig11.svg` and `wear_outer.svg`.
@@ -241,24 +326,11 @@ pub fn write_run_plots(
     runs: &[(&str, &RunResult)],
     scenario: &Scenario,
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let content = |path: &Path| {
-        let path = path.to_path_buf();
-        move |message| OutputError::Content { path, message }
-    };
-    let fig = dir.join("fig11.svg");
-    let svg =
-        render_panels_svg(&fig11_charts(runs, scenario), 1, 900, 2300).map_err(content(&fig))?;
-    write_atomic(&fig, svg.as_bytes())?;
-    let bars = dir.join("wear_outer.svg");
-    let svg = render_bars_svg(
-        &wear_bars(
-            runs,
-            &format!("Outer-tire friction work per axle, {}", scenario.name),
-        ),
-        900,
-        480,
-    )
-    .map_err(content(&bars))?;
-    write_atomic(&bars, svg.as_bytes())?;
-    Ok(vec![fig, bars])
+    let mut written = Vec::new();
+    for (name, text) in run_plots(dir, runs, scenario)? {
+        let path = dir.join(name);
+        write_atomic(&path, text.as_bytes())?;
+        written.push(path);
+    }
+    Ok(written)
 }

@@ -27,6 +27,10 @@ pub struct Case {
     pub scenario: &'static str,
     /// Which drive.
     pub controller: ControllerKind,
+    /// Whether the case is the whole of `multiaxle simulate` (scenario file read, run with its
+    /// time series, every output file written and synced into a fresh folder under the
+    /// system's temporary folder) rather than the run alone.
+    pub outputs: bool,
 }
 
 /// The standard runs: the E-drive double lane change of the default vehicle (the speed
@@ -39,11 +43,19 @@ pub fn standard_cases() -> Vec<Case> {
         file,
         scenario,
         controller,
+        outputs: false,
     };
     vec![
         case("dlc-80kmh-mu04.toml", DLC, ControllerKind::Edrive),
         case("dlc-80kmh-mu04.toml", DLC, ControllerKind::Mdrive),
         case("step-steer-40kmh-mu08.toml", STEP, ControllerKind::Edrive),
+        // The first case as `simulate` runs it, outputs included: against the first row, what
+        // writing the output folder costs.
+        Case {
+            name: "dlc-80kmh-mu04/edrive+outputs".into(),
+            outputs: true,
+            ..case("dlc-80kmh-mu04.toml", DLC, ControllerKind::Edrive)
+        },
     ]
 }
 
@@ -81,6 +93,9 @@ pub fn measure(case: &Case, repeats: usize) -> Result<Measurement, String> {
         .map_err(|e| e.to_string())?;
     let dt = PlantParams::from_vehicle(&vehicle).integration.step_s;
     let tires = 2 * vehicle.axles.len();
+    if case.outputs {
+        return measure_simulate(case, repeats, dt, tires);
+    }
     let mut best = f64::INFINITY;
     let mut simulated = 0.0;
     for _ in 0..repeats.max(1) {
@@ -101,8 +116,62 @@ pub fn measure(case: &Case, repeats: usize) -> Result<Measurement, String> {
         best = best.min(t0.elapsed().as_secs_f64());
         simulated = r.summary.simulated_s;
     }
+    Ok(measurement(case, simulated, best, dt, tires, repeats))
+}
+
+/// Times `multiaxle simulate` of `case` with the default vehicle, `repeats` times, each into a
+/// fresh output folder (removed afterwards) beside the scenario file it writes first.
+fn measure_simulate(
+    case: &Case,
+    repeats: usize,
+    dt: f64,
+    tires: usize,
+) -> Result<Measurement, String> {
+    let dir = std::env::temp_dir().join(format!("multiaxle-bench-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let file = dir.join(case.file);
+    let result = (|| {
+        std::fs::write(&file, case.scenario).map_err(|e| format!("{}: {e}", file.display()))?;
+        let choice = crate::commands::ControllerChoice {
+            name: case.controller.name(),
+            reference: multiaxle_sim::assemble::REFERENCE_NAMES[0],
+            wear_weight: None,
+        };
+        let mut best = f64::INFINITY;
+        let mut simulated = 0.0;
+        for i in 0..repeats.max(1) {
+            let out = dir.join(format!("out-{i}"));
+            let t0 = Instant::now();
+            let done = crate::commands::simulate_files(
+                &file,
+                DEFAULT_VEHICLE,
+                &choice,
+                Some(&out),
+                None,
+                false,
+            )
+            .map_err(|e| format!("{}: {e}", case.name))?;
+            best = best.min(t0.elapsed().as_secs_f64());
+            simulated = done.summary["simulated_s"].as_f64().unwrap_or(0.0);
+        }
+        Ok(measurement(case, simulated, best, dt, tires, repeats))
+    })();
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
+/// The measurement of `case` from its simulated time and fastest wall time \[s\].
+fn measurement(
+    case: &Case,
+    simulated: f64,
+    best: f64,
+    dt: f64,
+    tires: usize,
+    repeats: usize,
+) -> Measurement {
     let steps = (simulated / dt).round() as u64;
-    Ok(Measurement {
+    Measurement {
         name: case.name.clone(),
         sim_seconds: simulated,
         wall_seconds: best,
@@ -112,5 +181,5 @@ pub fn measure(case: &Case, repeats: usize) -> Result<Measurement, String> {
         steps,
         tires,
         repeats: repeats.max(1),
-    })
+    }
 }
