@@ -27,6 +27,20 @@ pub fn timeseries_csv(ts: &TimeSeries) -> String {
 pub struct TimeSeriesCsv {
     text: String,
     float: ryu::Buffer,
+    fast: zmij::Buffer,
+}
+
+/// The shortest round-trip decimal of a finite `v`, as `ryu` writes it (the format of the
+/// time series since its first version), found by `zmij` where the two agree: the same
+/// digits, about twice as fast. They differ only in the exponent of large values (`1e+20`
+/// against `1e20`), where `ryu` writes it.
+fn shortest<'a>(v: f64, fast: &'a mut zmij::Buffer, float: &'a mut ryu::Buffer) -> &'a str {
+    let s = fast.format_finite(v);
+    if s.as_bytes().contains(&b'+') {
+        float.format_finite(v)
+    } else {
+        s
+    }
 }
 
 impl std::fmt::Debug for TimeSeriesCsv {
@@ -40,12 +54,15 @@ impl std::fmt::Debug for TimeSeriesCsv {
 impl TimeSeriesCsv {
     /// Starts the text with the header line of `columns`, with room for about `rows` rows.
     pub fn new(columns: &[String], rows: usize) -> Self {
-        let mut text = String::with_capacity(rows * columns.len() * 12 + 1024);
+        // About 19 bytes a value in a simulated series (17 significant digits, sign, point,
+        // comma): one allocation, no copy as the text grows.
+        let mut text = String::with_capacity(rows * columns.len() * 20 + 1024);
         text.push_str(&columns.join(","));
         text.push('\n');
         Self {
             text,
             float: ryu::Buffer::new(),
+            fast: zmij::Buffer::new(),
         }
     }
 
@@ -56,7 +73,8 @@ impl TimeSeriesCsv {
                 self.text.push(',');
             }
             if v.is_finite() {
-                self.text.push_str(self.float.format_finite(*v));
+                self.text
+                    .push_str(shortest(*v, &mut self.fast, &mut self.float));
             } else {
                 self.text.push_str("NaN");
             }
@@ -333,4 +351,47 @@ pub fn write_run_plots(
         written.push(path);
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The time-series text has been `ryu`'s since its first version; the faster formatter
+    /// must give the same bytes for every finite value: the boundaries of the plain and the
+    /// exponent form, exact integers, subnormals, the extremes and a spread of bit patterns.
+    #[test]
+    fn the_fast_shortest_decimal_is_ryus() {
+        let (mut fast, mut float) = (zmij::Buffer::new(), ryu::Buffer::new());
+        let mut values = vec![
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 3.0,
+            5e-324,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            0.1,
+            1.0 / 3.0,
+        ];
+        for e in -30..=30 {
+            let p = 10f64.powi(e);
+            values.extend([p, -p, p * 1.5, p.next_up(), p.next_down(), 123456789.0 * p]);
+        }
+        // A reproducible spread over all exponents (a 64-bit LCG over the bit patterns).
+        let mut bits: u64 = 0x9E37_79B9_7F4A_7C15;
+        for _ in 0..200_000 {
+            bits = bits
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            values.push(f64::from_bits(bits));
+            // Values of simulation size: a few digits' magnitude either side of 1.
+            values.push(f64::from_bits(bits >> 12 | 0x3F00_0000_0000_0000));
+        }
+        for v in values.into_iter().filter(|v| v.is_finite()) {
+            let expected = ryu::Buffer::new().format_finite(v).to_string();
+            assert_eq!(shortest(v, &mut fast, &mut float), expected, "{v:e}");
+        }
+    }
 }
