@@ -36,7 +36,8 @@ pub struct TimeSeriesCsv {
 /// against `1e20`), where `ryu` writes it.
 fn shortest<'a>(v: f64, fast: &'a mut zmij::Buffer, float: &'a mut ryu::Buffer) -> &'a str {
     let s = fast.format_finite(v);
-    if s.as_bytes().contains(&b'+') {
+    // A `+` can only be the exponent's sign, within the last five bytes (`e+308`).
+    if s.as_bytes()[s.len().saturating_sub(5)..].contains(&b'+') {
         float.format_finite(v)
     } else {
         s
