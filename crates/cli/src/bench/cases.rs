@@ -30,11 +30,16 @@ pub struct Case {
     /// The driver's gain designs come from a cache shared by the repeats (as by the runs of
     /// a sweep), filled by one untimed run first: the cost of a run in a sweep of one vehicle.
     pub shared_designs: bool,
+    /// Whether the case is the whole of `multiaxle simulate` (scenario file read, run with its
+    /// time series, every output file written and synced into a fresh folder under the
+    /// system's temporary folder) rather than the run alone.
+    pub outputs: bool,
 }
 
 /// The standard runs: the E-drive double lane change of the default vehicle (the speed
 /// target of the project), the same with the M-drive baseline, an E-drive step steer, and
-/// the E-drive double lane change with its driver's gain designs shared (a sweep's run).
+/// the E-drive double lane change with its driver's gain designs shared (a sweep's run) and
+/// as `simulate` runs it, outputs included.
 pub fn standard_cases() -> Vec<Case> {
     const DLC: &str = include_str!("../../../../scenarios/dlc-80kmh-mu04.toml");
     const STEP: &str = include_str!("../../../../scenarios/step-steer-40kmh-mu08.toml");
@@ -44,6 +49,7 @@ pub fn standard_cases() -> Vec<Case> {
         scenario,
         controller,
         shared_designs: false,
+        outputs: false,
     };
     let shared = Case {
         name: "dlc-80kmh-mu04/edrive-shared".into(),
@@ -55,6 +61,13 @@ pub fn standard_cases() -> Vec<Case> {
         case("dlc-80kmh-mu04.toml", DLC, ControllerKind::Mdrive),
         case("step-steer-40kmh-mu08.toml", STEP, ControllerKind::Edrive),
         shared,
+        // The first case as `simulate` runs it, outputs included: against the first row, what
+        // writing the output folder costs.
+        Case {
+            name: "dlc-80kmh-mu04/edrive+outputs".into(),
+            outputs: true,
+            ..case("dlc-80kmh-mu04.toml", DLC, ControllerKind::Edrive)
+        },
     ]
 }
 
@@ -92,6 +105,9 @@ pub fn measure(case: &Case, repeats: usize) -> Result<Measurement, String> {
         .map_err(|e| e.to_string())?;
     let dt = PlantParams::from_vehicle(&vehicle).integration.step_s;
     let tires = 2 * vehicle.axles.len();
+    if case.outputs {
+        return measure_simulate(case, repeats, dt, tires);
+    }
     let mut best = f64::INFINITY;
     let mut simulated = 0.0;
     let opts = RunOptions {
@@ -120,8 +136,62 @@ pub fn measure(case: &Case, repeats: usize) -> Result<Measurement, String> {
         }
         simulated = r.summary.simulated_s;
     }
+    Ok(measurement(case, simulated, best, dt, tires, repeats))
+}
+
+/// Times `multiaxle simulate` of `case` with the default vehicle, `repeats` times, each into a
+/// fresh output folder (removed afterwards) beside the scenario file it writes first.
+fn measure_simulate(
+    case: &Case,
+    repeats: usize,
+    dt: f64,
+    tires: usize,
+) -> Result<Measurement, String> {
+    let dir = std::env::temp_dir().join(format!("multiaxle-bench-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let file = dir.join(case.file);
+    let result = (|| {
+        std::fs::write(&file, case.scenario).map_err(|e| format!("{}: {e}", file.display()))?;
+        let choice = crate::commands::ControllerChoice {
+            name: case.controller.name(),
+            reference: multiaxle_sim::assemble::REFERENCE_NAMES[0],
+            wear_weight: None,
+        };
+        let mut best = f64::INFINITY;
+        let mut simulated = 0.0;
+        for i in 0..repeats.max(1) {
+            let out = dir.join(format!("out-{i}"));
+            let t0 = Instant::now();
+            let done = crate::commands::simulate_files(
+                &file,
+                DEFAULT_VEHICLE,
+                &choice,
+                Some(&out),
+                None,
+                false,
+            )
+            .map_err(|e| format!("{}: {e}", case.name))?;
+            best = best.min(t0.elapsed().as_secs_f64());
+            simulated = done.summary["simulated_s"].as_f64().unwrap_or(0.0);
+        }
+        Ok(measurement(case, simulated, best, dt, tires, repeats))
+    })();
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
+/// The measurement of `case` from its simulated time and fastest wall time \[s\].
+fn measurement(
+    case: &Case,
+    simulated: f64,
+    best: f64,
+    dt: f64,
+    tires: usize,
+    repeats: usize,
+) -> Measurement {
     let steps = (simulated / dt).round() as u64;
-    Ok(Measurement {
+    Measurement {
         name: case.name.clone(),
         sim_seconds: simulated,
         wall_seconds: best,
@@ -131,5 +201,5 @@ pub fn measure(case: &Case, repeats: usize) -> Result<Measurement, String> {
         steps,
         tires,
         repeats: repeats.max(1),
-    })
+    }
 }
