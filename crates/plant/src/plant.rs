@@ -810,6 +810,18 @@ impl Plant {
 
     /// Advances one fixed step with `inputs` held over it (zero-order hold).
     pub fn step(&mut self, inputs: &PlantInputs) -> Result<&PlantOutputs, PlantError> {
+        self.advance(inputs)?;
+        // Forces, accelerations and outputs at the new state: the start of the next step.
+        self.evaluate();
+        Ok(&self.outputs)
+    }
+
+    /// The part of [`Plant::step`] before the closing evaluation: the actuators, the implicit
+    /// spin and slip, the body and suspension update and the state check. The state is then
+    /// at the end of the step but the outputs are not; [`Plant::step`] and the lanes
+    /// ([`crate::lanes`]) evaluate next.
+    #[inline(always)]
+    pub(crate) fn advance(&mut self, inputs: &PlantInputs) -> Result<(), PlantError> {
         if let Some(e) = &self.failed {
             return Err(e.clone());
         }
@@ -1071,9 +1083,7 @@ impl Plant {
             self.failed = Some(e.clone());
             return Err(e);
         }
-        // Forces, accelerations and outputs at the new state: the start of the next step.
-        self.evaluate();
-        Ok(&self.outputs)
+        Ok(())
     }
 
     /// Evaluates again after an input changed the state discontinuously at this instant
@@ -1169,10 +1179,88 @@ impl Plant {
     }
 
     /// Evaluates forces and accelerations at the current state (P2)–(P10) and fills the
-    /// outputs. Does not change the integrated state.
+    /// outputs. Does not change the integrated state. In three parts, so that the lanes
+    /// ([`crate::lanes`]) can run the tire model of several plants together between them.
     fn evaluate(&mut self) {
+        let k = self.evaluate_kinematics();
+        self.tire_pass();
+        self.evaluate_loads(&k);
+    }
+
+    /// Whether the tire pass is the UA tire's on every wheel (the lanes' batch kernel).
+    pub(crate) fn ua_tires(&self) -> Option<&[UaTire]> {
+        match &self.tires {
+            TireSet::Ua(t) => Some(t),
+            _ => None,
+        }
+    }
+
+    /// The tire inputs, tan α' and UA load-law stiffnesses of wheel `j` of the last
+    /// [`Plant::evaluate_kinematics`] (for the lanes).
+    #[inline(always)]
+    pub(crate) fn tire_operands(&self, j: usize) -> (&TireInput, f64, (f64, f64, f64)) {
+        let sc = &self.scratch[j];
+        (&sc.tin, self.state.wheels[j].tan_alpha, sc.stiffnesses)
+    }
+
+    /// Stores wheel `j`'s tire evaluation (for the lanes, in place of the tire pass).
+    #[inline(always)]
+    pub(crate) fn set_tire_evaluation(&mut self, j: usize, e: TireEvaluation) {
+        self.scratch[j].tire = e;
+    }
+
+    /// The UA tire pass with the batch kernel ([`UaTire::forces_and_stiffness_batch`]) on
+    /// groups of `W` consecutive wheels of this plant (the rest of the wheels, if `W` does not
+    /// divide their number, one by one): bit for bit the results of the one-run tire pass.
+    /// Returns false (and does nothing) unless every wheel has a UA tire.
+    #[inline(always)]
+    pub(crate) fn ua_tire_pass_batch<const W: usize>(&mut self) -> bool {
+        let TireSet::Ua(t) = &self.tires else {
+            return false;
+        };
+        let (wheels, scratch) = (&self.state.wheels, &mut self.scratch);
+        for (tire, sc) in t.iter().zip(scratch.iter_mut()) {
+            sc.stiffnesses = tire.load_stiffnesses(sc.tin.fz_n);
+        }
+        let n = t.len().min(scratch.len()).min(wheels.len());
+        let full = n - n % W;
+        for c in (0..full).step_by(W) {
+            let out = {
+                let sc = &scratch[c..c + W];
+                UaTire::forces_and_stiffness_batch::<W>(
+                    core::array::from_fn(|k| &t[c + k]),
+                    core::array::from_fn(|k| &sc[k].tin),
+                    core::array::from_fn(|k| wheels[c + k].tan_alpha),
+                    core::array::from_fn(|k| sc[k].stiffnesses),
+                )
+            };
+            for (sc, e) in scratch[c..c + W].iter_mut().zip(out) {
+                sc.tire = e;
+            }
+        }
+        for j in full..n {
+            let sc = &mut scratch[j];
+            sc.tire = t[j].forces_and_stiffness_with(&sc.tin, wheels[j].tan_alpha, sc.stiffnesses);
+        }
+        true
+    }
+
+    /// The UA load laws of every wheel, the first half of the UA tire pass (for the lanes,
+    /// which then run the second half for several plants at once). Only for UA tires.
+    #[inline(always)]
+    pub(crate) fn ua_load_laws(&mut self) {
+        if let TireSet::Ua(t) = &self.tires {
+            for (tire, sc) in t.iter().zip(self.scratch.iter_mut()) {
+                sc.stiffnesses = tire.load_stiffnesses(sc.tin.fz_n);
+            }
+        }
+    }
+
+    /// The first part of the evaluation: body rotation and pass 1 per wheel, kinematics
+    /// (P2)–(P5) and the tire inputs. Returns the body quantities the last part needs.
+    #[inline(always)]
+    pub(crate) fn evaluate_kinematics(&mut self) -> BodyKinematics {
         let g = self.params.gravity_mps2;
-        let m_s = self.params.sprung_mass_kg;
         let st = &self.state;
         // Every sine and cosine of the body angles, once per evaluation.
         let trig = EulerTrig::new(st.roll_rad, st.pitch_rad, st.yaw_rad);
@@ -1339,8 +1427,22 @@ impl Plant {
             out.mu = mu;
             out.gamma_rad = gamma;
         }
+        BodyKinematics {
+            trig,
+            r,
+            w_b,
+            omega_w,
+            v,
+            pos,
+            g_b,
+        }
+    }
 
-        // Pass 2: the tire model, forces and slopes from one call, given tan α'.
+    /// Pass 2 of the evaluation: the tire model, forces and slopes from one call, given
+    /// tan α'.
+    #[inline(always)]
+    pub(crate) fn tire_pass(&mut self) {
+        let st = &self.state;
         match &self.tires {
             TireSet::Linear(t) => tire_pass(t, &st.wheels, &mut self.scratch),
             TireSet::Fiala(t) => tire_pass(t, &st.wheels, &mut self.scratch),
@@ -1356,6 +1458,23 @@ impl Plant {
             }
             TireSet::Mixed(t) => tire_pass(t, &st.wheels, &mut self.scratch),
         }
+    }
+
+    /// The last part of the evaluation, after the tire pass: anti-roll bars, pass 3 (loads
+    /// on the body (P9)–(P10)), the 6×6 solve, travel accelerations and the outputs.
+    #[inline(always)]
+    pub(crate) fn evaluate_loads(&mut self, k: &BodyKinematics) {
+        let m_s = self.params.sprung_mass_kg;
+        let st = &self.state;
+        let BodyKinematics {
+            trig,
+            r,
+            w_b,
+            omega_w,
+            v,
+            pos,
+            g_b,
+        } = *k;
 
         // (P1b) anti-roll bars: each wheel is pushed along its travel by K/B² times its
         // travel less its partner's (wheel 2·axle + side, partner index ^ 1).
@@ -1577,6 +1696,24 @@ impl Plant {
         };
         self.outputs.time_s = st.time_s;
     }
+}
+
+/// The body quantities of one evaluation that its first part (kinematics) hands to its last
+/// (loads): the rotation, its sines and cosines, the velocities and gravity in body axes.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BodyKinematics {
+    trig: EulerTrig,
+    r: M3,
+    /// Body angular velocity, body axes \[rad/s\].
+    w_b: V3,
+    /// Body angular velocity, world axes \[rad/s\].
+    omega_w: V3,
+    /// Sprung CG velocity, world frame \[m/s\].
+    v: V3,
+    /// Sprung CG position, world frame \[m\].
+    pos: V3,
+    /// Gravity in body axes \[m/s²\].
+    g_b: V3,
 }
 
 /// The tires per wheel (index 2·axle + (0 left, 1 right)), each mounted on its side. When

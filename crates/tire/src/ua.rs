@@ -498,6 +498,143 @@ impl UaTire {
     }
 }
 
+/// Tires the batch kernel [`UaTire::forces_and_stiffness_batch`] is meant to be called with
+/// at once: four f64 are two SSE2 vectors (the default x86_64 target) or one AVX2 vector.
+pub const UA_BATCH_WIDTH: usize = 4;
+
+impl UaTire {
+    /// [`UaTire::forces_and_stiffness_with`] for `W` independent tires at once, bit for bit
+    /// the same results: element k is `tires[k].forces_and_stiffness_with(inputs[k],
+    /// tan_alpha[k], stiffnesses[k])`.
+    ///
+    /// Structure of arrays: the per-tire parameters and inputs are gathered into `[f64; W]`
+    /// arrays and the common path of [`UaTire::forces_and_stiffness_with`] (forward or
+    /// reverse rolling, κ ≥ −1, a slip neither zero nor beyond 1e100, a nonzero deformation)
+    /// runs as branch-free loops over them, which the compiler vectorises on any target (SSE2 on
+    /// plain x86_64). Each element does the same IEEE operations in the same order as the
+    /// scalar path (branches become selects, there are no transcendental calls in it, and
+    /// Rust never contracts a multiply-add into an FMA), so the bits agree. Elements off the
+    /// common path (a non-finite input, no load, κ < −1, no slip, …) are evaluated again by
+    /// the scalar path itself.
+    #[inline]
+    pub fn forces_and_stiffness_batch<const W: usize>(
+        tires: [&UaTire; W],
+        inputs: [&TireInput; W],
+        tan_alpha: [f64; W],
+        stiffnesses: [(f64, f64, f64); W],
+    ) -> [TireEvaluation; W] {
+        // Gather (scalar): inputs, and the per-tire factors whose reciprocal checks branch
+        // on the tire (`friction_scale`, `static_deflection`), as the scalar path takes them.
+        let mut fz = [0.0; W];
+        let mut kappa_in = [0.0; W];
+        let mut gamma = [0.0; W];
+        let mut scalar = [false; W];
+        let mut reverse = [false; W];
+        let mut mu_scale = [0.0; W];
+        let mut umax = [0.0; W];
+        let mut umin = [0.0; W];
+        let mut cs = [0.0; W];
+        let mut ca = [0.0; W];
+        let mut cg = [0.0; W];
+        let mut half_fixed = [false; W];
+        let mut half = [0.0; W];
+        let mut radius = [0.0; W];
+        let mut deflection = [0.0; W];
+        for k in 0..W {
+            let (t, i) = (tires[k], inputs[k]);
+            fz[k] = i.fz_n;
+            kappa_in[k] = i.kappa;
+            gamma[k] = i.gamma_rad;
+            scalar[k] = !input_ok(i) || tan_alpha[k].is_nan();
+            reverse[k] = i.vx_mps < 0.0;
+            mu_scale[k] = t.friction_scale(i.mu);
+            umax[k] = t.umax;
+            umin[k] = t.umin;
+            (cs[k], ca[k], cg[k]) = stiffnesses[k];
+            match t.contact_half_length_m {
+                Some(a) => {
+                    half_fixed[k] = true;
+                    half[k] = a;
+                }
+                None => {
+                    let r = t.properties.unloaded_radius_m;
+                    radius[k] = r;
+                    deflection[k] = t.static_deflection(i.fz_n).clamp(0.0, r);
+                }
+            }
+        }
+        let ta = tan_alpha;
+        // The common path of `eval_with` and `brush`, element by element in the same
+        // operation order; `scalar` marks the elements it does not cover.
+        let mut kappa = [0.0; W];
+        let mut g = [0.0; W];
+        for k in 0..W {
+            kappa[k] = if reverse[k] {
+                -kappa_in[k]
+            } else {
+                kappa_in[k]
+            };
+            let g2 = kappa[k] * kappa[k] + ta[k] * ta[k];
+            scalar[k] |= !(kappa[k] >= -1.0 && g2 > 1e-300 && g2 < 1e200);
+            g[k] = g2.sqrt();
+        }
+        let mut ex = [0.0; W];
+        let mut ey = [0.0; W];
+        let mut mu_fz = [0.0; W];
+        let mut dx = [0.0; W];
+        let mut dy = [0.0; W];
+        let mut e_mag = [0.0; W];
+        for k in 0..W {
+            let n = (1.0 + kappa[k]).abs().max(1.0);
+            let inv_ng = 1.0 / (n * g[k]);
+            let inv_n = g[k] * inv_ng;
+            let inv_g = n * inv_ng;
+            let ss = kappa[k] * inv_n;
+            let sa = ta[k] * inv_n;
+            let s_mag = g[k] * inv_n;
+            // `friction_fast`.
+            let s = s_mag.min(1.0).clamp(0.0, 1.0);
+            mu_fz[k] = mu_scale[k] * (umax[k] - (umax[k] - umin[k]) * s) * fz[k];
+            ex[k] = cs[k] * ss;
+            ey[k] = ca[k] * sa - cg[k] * gamma[k];
+            e_mag[k] = (ex[k] * ex[k] + ey[k] * ey[k]).sqrt();
+            scalar[k] |= e_mag[k].is_nan() || e_mag[k] <= 0.0;
+            dx[k] = kappa[k] * inv_g;
+            dy[k] = ta[k] * inv_g;
+        }
+        let mut out = [TireEvaluation::default(); W];
+        for k in 0..W {
+            // `brush`.
+            let l = (1.0 - e_mag[k] / (3.0 * mu_fz[k])).max(0.0);
+            let l2 = l * l;
+            let sliding = mu_fz[k] * (1.0 - 3.0 * l2 + 2.0 * l2 * l);
+            let fx = l2 * ex[k] + sliding * dx[k];
+            let fy = l2 * ey[k] + sliding * dy[k];
+            // `contact_half_length`.
+            let d = deflection[k];
+            let a = if half_fixed[k] {
+                half[k]
+            } else {
+                (d * (2.0 * radius[k] - d)).sqrt()
+            };
+            let one_l = 1.0 - l;
+            let mz = a
+                * (ey[k] * (l2 - 4.0 / 3.0 * l2 * l) - 3.0 * mu_fz[k] * dy[k] * l2 * one_l * one_l);
+            out[k] = TireEvaluation {
+                forces: crate::in_rolling_direction(reverse[k], fx, fy, mz),
+                cornering_stiffness: ca[k],
+                slip_stiffness: cs[k],
+            };
+        }
+        for k in 0..W {
+            if scalar[k] {
+                out[k] = tires[k].eval_with(inputs[k], ta[k], stiffnesses[k]);
+            }
+        }
+        out
+    }
+}
+
 impl TireModel for UaTire {
     fn forces(&self, input: &TireInput) -> TireForces {
         if !input_ok(input) {
@@ -571,5 +708,111 @@ mod tests {
             }
         }
         println!("largest difference / (μ F_z): {worst:.2e}");
+    }
+
+    /// Bits of an evaluation, so that −0 and +0 differ and NaN equals itself.
+    fn bits(e: &TireEvaluation) -> [u64; 5] {
+        [
+            e.forces.fx_n,
+            e.forces.fy_n,
+            e.forces.mz_nm,
+            e.cornering_stiffness,
+            e.slip_stiffness,
+        ]
+        .map(f64::to_bits)
+    }
+
+    /// The batch kernel against the scalar evaluation, element by element, for tires `ts`.
+    fn batch_matches<const W: usize>(ts: [&UaTire; W], inputs: [TireInput; W], ta: [f64; W]) {
+        let st = core::array::from_fn(|k| ts[k].load_stiffnesses(inputs[k].fz_n));
+        let batch = UaTire::forces_and_stiffness_batch::<W>(
+            ts,
+            core::array::from_fn(|k| &inputs[k]),
+            ta,
+            st,
+        );
+        for k in 0..W {
+            let one = ts[k].forces_and_stiffness_with(&inputs[k], ta[k], st[k]);
+            assert_eq!(
+                bits(&batch[k]),
+                bits(&one),
+                "{:?} tan α {}",
+                inputs[k],
+                ta[k]
+            );
+        }
+    }
+
+    /// Values that take every branch: off the ground, κ < −1, no slip, reverse rolling,
+    /// non-finite inputs.
+    const EDGES: [f64; 12] = [
+        0.0,
+        -0.0,
+        1e-160,
+        -1.0,
+        -1.5,
+        0.03,
+        -0.2,
+        3.0,
+        1e120,
+        f64::NAN,
+        f64::INFINITY,
+        -7e3,
+    ];
+
+    #[test]
+    fn batch_kernel_is_bit_identical_on_edge_cases() {
+        let Some(crate::Tire::Ua(heavy)) = crate::builtin("heavy-ua") else {
+            panic!("heavy-ua is a UA tire");
+        };
+        let Some(crate::Tire::Ua(car)) = crate::builtin("car-ua") else {
+            panic!("car-ua is a UA tire");
+        };
+        let fixed = UaTire {
+            contact_half_length_m: Some(0.2),
+            ..car
+        };
+        let mut n = 0;
+        for &fz in &[3e4, 0.0, -5.0, f64::NAN] {
+            for &kappa in &EDGES {
+                for &ta in &EDGES {
+                    for &vx in &[12.0, -4.0, 0.0] {
+                        let i = TireInput {
+                            fz_n: fz,
+                            kappa,
+                            alpha_rad: ta.atan(),
+                            gamma_rad: 0.01,
+                            vx_mps: vx,
+                            mu: 0.6,
+                        };
+                        let j = TireInput { fz_n: 4e3, ..i };
+                        batch_matches::<4>([&heavy, &car, &fixed, &heavy], [i, j, j, i], [ta; 4]);
+                        n += 1;
+                    }
+                }
+            }
+        }
+        assert!(n > 1000);
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn batch_kernel_is_bit_identical(
+            v in proptest::collection::vec(
+                (1.0f64..9e4, -1.2f64..1.5, -2.0f64..2.0, -0.1f64..0.1, -30.0f64..30.0, 0.05f64..1.2),
+                8,
+            )
+        ) {
+            let Some(crate::Tire::Ua(t)) = crate::builtin("heavy-ua") else {
+                panic!("heavy-ua is a UA tire");
+            };
+            let inputs: [TireInput; 8] = core::array::from_fn(|k| {
+                let (fz_n, kappa, ta, gamma_rad, vx_mps, mu) = v[k];
+                TireInput { fz_n, kappa, alpha_rad: ta.atan(), gamma_rad, vx_mps, mu }
+            });
+            let ta = core::array::from_fn(|k| v[k].2);
+            batch_matches::<8>([&t; 8], inputs, ta);
+            batch_matches::<2>([&t; 2], [inputs[0], inputs[1]], [ta[0], ta[1]]);
+        }
     }
 }
