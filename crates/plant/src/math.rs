@@ -219,7 +219,9 @@ pub fn atan(x: f64) -> f64 {
 /// Solves the symmetric positive-definite 6×6 system M x = b in place by Cholesky
 /// factorisation (b is overwritten by x). Returns false if M is not positive definite; a
 /// non-finite entry gives a non-finite result (caught by the plant's state check), never a
-/// panic.
+/// panic. Inlined into the evaluation, its only caller in a step (out of line it cost a
+/// call per step).
+#[inline(always)]
 pub fn solve_spd6(m: &mut [[f64; 6]; 6], b: &mut [f64; 6]) -> bool {
     // Factor M = L Lᵀ, L stored in the lower triangle of m; the reciprocals of L's diagonal
     // are kept, so that the factorisation and both substitutions take six divisions.

@@ -1117,7 +1117,9 @@ impl Plant {
     }
 
     /// The first non-finite state, by name. `wheel_acc` is the sum of (Σ wheel states)·0
-    /// over the wheels, taken by the caller.
+    /// over the wheels, taken by the caller. Inlined into the step like before the step was
+    /// cut into phases (its fast path is a few additions).
+    #[inline(always)]
     fn first_non_finite(&self, wheel_acc: f64) -> Option<String> {
         let st = &self.state;
         // Fast path: x·0 is 0 for finite x and NaN otherwise.
