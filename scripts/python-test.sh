@@ -41,12 +41,12 @@ start=$SECONDS
 cargo clippy -q -p multiaxle-python --features python --lib -- -D warnings
 echo "python-test: bindings linted in $((SECONDS - start)) s"
 
-# The dev profile (optimised, see Cargo.toml), whose compiled crates `cargo test` has left in
-# the target folder: the wheel costs only the bindings then. `pip install ./crates/python`
-# builds the release profile; the two compute the same bits (no fast-math anywhere), which
-# the tests check against the CLI.
+# The release profile, as `pip install ./crates/python` builds it (what users get). It does
+# not reuse the test build: pyo3's macros turn on more syn features, which rebuilds serde and
+# every crate above it anyway, so the dev profile would save no build and test a config
+# nobody installs.
 start=$SECONDS
-"$work/venv/bin/maturin" build -q -i "$py" -m crates/python/Cargo.toml --out "$work/wheels"
+"$work/venv/bin/maturin" build --release -q -i "$py" -m crates/python/Cargo.toml --out "$work/wheels"
 echo "python-test: wheel built in $((SECONDS - start)) s"
 "$py" -m pip install -q --disable-pip-version-check --no-deps --no-index "$work"/wheels/multiaxle-*.whl
 

@@ -260,27 +260,28 @@ fn simulate_one(
     written: &mut Vec<PathBuf>,
     failures: &mut Vec<Failure>,
 ) -> Result<serde_json::Value, crate::error::CliError> {
-    use multiaxle_report::run_outputs::{run_files_with_csv, run_plots};
+    use multiaxle_report::run_outputs::{run_plots, wear_csv};
     use multiaxle_sim::run::{run_recorded, RunResult};
-    let recorder = CsvWhileRunning::default();
+    let recorder = CsvWhileRunning::new(job.staged.create("timeseries.csv")?);
     let r = run_recorded(job.sc, job.v, job.params, kind, job.options, recorder, tick)?;
     bar.finish_and_clear();
     let (timeseries, csv) = r.timeseries.finish();
+    written.push(job.staged.finish(csv?)?);
     let r = RunResult {
         summary: r.summary,
         timeseries,
         wear: r.wear,
         metric_samples: r.metric_samples,
     };
-    // The tables are written on a second thread while this one draws the plots; each file's
-    // sync starts as it is written. The order of the list is fixed.
-    let (files, plots) = std::thread::scope(|s| {
-        let files = s.spawn(|| write_staged(job.staged, run_files_with_csv(&r, "", csv)));
+    // The wear table is written on a second thread while this one draws the plots; each
+    // file's sync starts as it is written. The order of the list is fixed.
+    let (wear, plots) = std::thread::scope(|s| {
+        let wear = s.spawn(|| job.staged.write("wear.csv", wear_csv(&r.wear).as_bytes()));
         let plots = run_plots(job.staged.target(), &[(kind.name(), &r)], job.sc)
             .and_then(|p| write_staged(job.staged, p));
-        (joined(files), plots)
+        (joined(wear), plots)
     });
-    written.extend(files?);
+    written.push(wear?);
     written.extend(plots?);
     if let multiaxle_sim::run::Outcome::Failed {
         kind: failure,
@@ -297,39 +298,115 @@ fn simulate_one(
 /// (a 14 s run at 10 ms is 22) that waking the thread costs nothing against the run.
 const CSV_CHUNK_ROWS: usize = 64;
 
-/// The time series of a run (the rows the plots read), with its CSV text formatted on a
-/// thread of its own while the run goes on: the text is
+/// Bytes of CSV text the formatting thread of a [`CsvWhileRunning`] gathers before it
+/// writes them to the file: few writes, and a buffer that stays in the cache.
+const CSV_WRITE_BYTES: usize = 256 << 10;
+
+/// The time series of a run (the rows the plots read), with its CSV text formatted and
+/// written to `timeseries.csv` on a thread of its own while the run goes on (the file's
+/// syncs start as it grows, see [`multiaxle_output::StagedFile`]): the text is
 /// [`multiaxle_report::run_outputs::timeseries_csv`] of the series, byte for byte (the same
-/// formatter over the same rows in the same order), ready when the run ends.
-#[derive(Default)]
+/// formatter over the same rows in the same order).
 struct CsvWhileRunning {
     series: multiaxle_sim::run::TimeSeries,
     chunk: Vec<Vec<f64>>,
     rows: Option<std::sync::mpsc::Sender<Vec<Vec<f64>>>>,
-    text: Option<std::thread::JoinHandle<String>>,
+    /// The file while no thread has it: before the run, or if none could be started.
+    file: Option<multiaxle_output::StagedFile>,
+    /// The thread, which hands back nothing if it never got the file.
+    writer: Option<std::thread::JoinHandle<Option<CsvWritten>>>,
+    /// Where the file will be, for an error message.
+    path: PathBuf,
+}
+
+/// What the formatting thread of a [`CsvWhileRunning`] hands back: the file, or the first
+/// error writing it.
+type CsvWritten = Result<multiaxle_output::StagedFile, multiaxle_output::OutputError>;
+
+impl CsvWhileRunning {
+    fn new(file: multiaxle_output::StagedFile) -> Self {
+        Self {
+            series: Default::default(),
+            chunk: Vec::new(),
+            rows: None,
+            path: file.final_path().to_path_buf(),
+            file: Some(file),
+            writer: None,
+        }
+    }
+
+    /// The series, and the file with the whole text written (not yet finished).
+    fn finish(mut self) -> (multiaxle_sim::run::TimeSeries, CsvWritten) {
+        if let Some(tx) = self.rows.take() {
+            let _ = tx.send(std::mem::take(&mut self.chunk));
+        }
+        let from_thread = self
+            .writer
+            .take()
+            .and_then(|w| w.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
+        let file = match (from_thread, self.file.take()) {
+            (Some(written), _) => written,
+            (None, Some(mut file)) => {
+                let text = multiaxle_report::run_outputs::timeseries_csv(&self.series);
+                file.write_all(text.as_bytes()).map(|()| file)
+            }
+            (None, None) => Err(multiaxle_output::OutputError::Content {
+                path: self.path.clone(),
+                message: "the time-series writer lost its file".into(),
+            }),
+        };
+        (self.series, file)
+    }
+}
+
+/// The formatting thread of a [`CsvWhileRunning`]: rows in, text out to the file.
+fn write_csv_rows(
+    mut file: multiaxle_output::StagedFile,
+    columns: &[String],
+    rows: std::sync::mpsc::Receiver<Vec<Vec<f64>>>,
+) -> CsvWritten {
+    let mut csv = multiaxle_report::run_outputs::TimeSeriesCsv::new(columns, 0);
+    for chunk in rows {
+        for row in &chunk {
+            csv.push_row(row);
+        }
+        if csv.text().len() >= CSV_WRITE_BYTES {
+            file.write_all(csv.text().as_bytes())?;
+            csv.clear();
+        }
+    }
+    file.write_all(csv.text().as_bytes())?;
+    Ok(file)
 }
 
 impl multiaxle_sim::record::Recorder for CsvWhileRunning {
     fn begin(&mut self, wheels: usize, instants: usize) {
         self.series.begin(wheels, instants);
+        let Some(file) = self.file.take() else {
+            return;
+        };
         let (tx, rx) = std::sync::mpsc::channel::<Vec<Vec<f64>>>();
         let columns = self.series.columns.clone();
+        // The file follows once the thread runs, so that it stays here if none can be
+        // started (the text is then formatted after the run, from the series).
+        let (give, take) = std::sync::mpsc::sync_channel::<multiaxle_output::StagedFile>(1);
         let worker = std::thread::Builder::new()
             .name("timeseries-csv".into())
             .spawn(move || {
-                let mut csv = multiaxle_report::run_outputs::TimeSeriesCsv::new(&columns, instants);
-                for chunk in rx {
-                    for row in &chunk {
-                        csv.push_row(row);
-                    }
-                }
-                csv.finish()
+                let file = take.recv().ok()?;
+                Some(write_csv_rows(file, &columns, rx))
             });
-        // Without a thread the text is formatted after the run, from the series.
-        if let Ok(worker) = worker {
-            self.rows = Some(tx);
-            self.text = Some(worker);
-            self.chunk = Vec::with_capacity(CSV_CHUNK_ROWS);
+        let Ok(worker) = worker else {
+            self.file = Some(file);
+            return;
+        };
+        match give.send(file) {
+            Ok(()) => {
+                self.rows = Some(tx);
+                self.writer = Some(worker);
+                self.chunk = Vec::with_capacity(CSV_CHUNK_ROWS);
+            }
+            Err(std::sync::mpsc::SendError(file)) => self.file = Some(file),
         }
     }
 
@@ -340,27 +417,12 @@ impl multiaxle_sim::record::Recorder for CsvWhileRunning {
             if self.chunk.len() == CSV_CHUNK_ROWS {
                 let chunk = std::mem::replace(&mut self.chunk, Vec::with_capacity(CSV_CHUNK_ROWS));
                 if tx.send(chunk).is_err() {
-                    // The thread is gone (it panicked): the join below says so.
+                    // The thread has stopped (a write failed, or it panicked): the join at
+                    // the end says why.
                     self.rows = None;
                 }
             }
         }
-    }
-}
-
-impl CsvWhileRunning {
-    /// The series and its CSV text.
-    fn finish(mut self) -> (multiaxle_sim::run::TimeSeries, String) {
-        if let Some(tx) = self.rows.take() {
-            let _ = tx.send(std::mem::take(&mut self.chunk));
-        }
-        let text = match self.text.take() {
-            Some(worker) => worker
-                .join()
-                .unwrap_or_else(|p| std::panic::resume_unwind(p)),
-            None => multiaxle_report::run_outputs::timeseries_csv(&self.series),
-        };
-        (self.series, text)
     }
 }
 
@@ -972,35 +1034,48 @@ pub fn replay(
 mod tests {
     use super::*;
 
-    /// The text formatted while the run goes on is the text formatted from the finished
-    /// series, over more rows than one hand-over so that chunk boundaries are crossed.
+    /// The file written while the run goes on holds the text formatted from the finished
+    /// series, over enough rows that hand-overs, buffered writes and the file's own early
+    /// syncs all happen more than once.
     #[test]
-    fn the_csv_formatted_during_the_run_is_the_csv_of_the_series() {
+    fn the_csv_written_during_the_run_is_the_csv_of_the_series() {
         use multiaxle_sim::run::{run_recorded, ControllerKind, RunOptions};
         let sc = multiaxle_scenario::Scenario::from_source(
             "short.toml",
-            "name = \"short\"\nduration_s = 2.0\ninitial_speed_kmh = 40.0\n[road]\nmu = 0.8\n\
+            "name = \"short\"\nduration_s = 12.0\ninitial_speed_kmh = 40.0\n[road]\nmu = 0.8\n\
              [maneuver]\nkind = \"step_steer\"\nangle_deg = 5.0\nstart_time_s = 0.3\n",
             Path::new("."),
         )
         .unwrap();
         let v = Vehicle::builtin(multiaxle_vehicle::DEFAULT_VEHICLE).unwrap();
         let p = multiaxle_sim::assemble::controller_params(&v).unwrap();
+        let root = std::env::temp_dir().join(format!("multiaxle-csv-run-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let staged = multiaxle_output::StagedDir::new(&root.join("out"), "summary.json").unwrap();
         let r = run_recorded(
             &sc,
             &v,
             &p,
             ControllerKind::Edrive,
             &RunOptions::default(),
-            CsvWhileRunning::default(),
+            CsvWhileRunning::new(staged.create("timeseries.csv").unwrap()),
             &mut |_| {},
         )
         .unwrap();
-        let (series, text) = r.timeseries.finish();
+        let (series, file) = r.timeseries.finish();
+        let path = staged.finish(file.unwrap()).unwrap();
+        staged.commit().unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let _ = std::fs::remove_dir_all(&root);
         assert!(
-            series.rows.len() > 2 * CSV_CHUNK_ROWS,
+            series.rows.len() > 4 * CSV_CHUNK_ROWS,
             "{}",
             series.rows.len()
+        );
+        assert!(
+            text.len() > 2 * multiaxle_output::SYNC_EVERY_BYTES.max(CSV_WRITE_BYTES),
+            "{} bytes",
+            text.len()
         );
         assert_eq!(text, multiaxle_report::run_outputs::timeseries_csv(&series));
         assert_eq!(text.lines().count(), 1 + series.rows.len());

@@ -29,6 +29,8 @@
 use std::collections::{HashMap, VecDeque};
 use std::sync::{Arc, Mutex, MutexGuard};
 
+use multiaxle_core::LinearAxle;
+
 use crate::driver::{DriverError, SteeringParams};
 use crate::optimal::{
     design_gains, DesignVehicle, InternalModel, OptimalPreviewParams, PreviewGains,
@@ -50,18 +52,31 @@ impl DesignKey {
         optimal: &OptimalPreviewParams,
         u_mps: f64,
     ) -> Self {
-        let lin = &vehicle.linear;
+        // Destructured whole, here and below: a field added to any of these structs fails to
+        // compile until the key covers it (a key that missed an input would hand one
+        // vehicle's gains to another). The linear model's private fields are all behind its
+        // getters (mass, inertia, axles, reference axle).
+        let DesignVehicle {
+            linear: lin,
+            actuator_lag_s,
+            yaw_feedforward,
+        } = vehicle;
         let mut k = Vec::with_capacity(32 + 3 * lin.axles().len());
         let mut f = |x: f64| k.push(x.to_bits());
         f(u_mps);
         f(lin.mass_kg());
         f(lin.yaw_inertia_kg_m2());
-        for a in lin.axles() {
-            f(a.x_m);
-            f(a.cornering_stiffness_n_per_rad);
-            f(a.steer_ratio);
+        for &LinearAxle {
+            x_m,
+            cornering_stiffness_n_per_rad,
+            steer_ratio,
+        } in lin.axles()
+        {
+            f(x_m);
+            f(cornering_stiffness_n_per_rad);
+            f(steer_ratio);
         }
-        f(vehicle.actuator_lag_s);
+        f(*actuator_lag_s);
         let SteeringParams {
             preview_time_s,
             min_preview_m,
@@ -109,7 +124,7 @@ impl DesignKey {
             InternalModel::Controlled => 1,
         };
         k.extend([lin.axles().len() as u64, lin.reference_axle() as u64, model]);
-        match &vehicle.yaw_feedforward {
+        match yaw_feedforward {
             None => k.push(0),
             Some(ff) => {
                 let (max_speed_mps, gains) = ff.table();

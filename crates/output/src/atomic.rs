@@ -175,42 +175,74 @@ impl StagedDir {
     /// when this returns: [`StagedDir::commit`] waits for it. May be called from several
     /// threads at once.
     pub fn write(&self, name: impl AsRef<Path>, bytes: &[u8]) -> Result<PathBuf, OutputError> {
+        let mut file = self.create(name)?;
+        file.append(bytes)?;
+        self.finish(file)
+    }
+
+    /// Creates the file `name` of the folder to be written piece by piece ([`StagedFile`]),
+    /// e.g. a table whose rows come while a run goes on; [`StagedDir::finish`] hands it back.
+    /// `name` as for [`StagedDir::write`].
+    pub fn create(&self, name: impl AsRef<Path>) -> Result<StagedFile, OutputError> {
         let name = name.as_ref();
         let final_path = self.target.join(name);
-        let io = |source| OutputError::Io {
-            path: final_path.clone(),
-            source,
-        };
         let mut parts = name.components();
         if !matches!(
             (parts.next(), parts.next()),
             (Some(Component::Normal(_)), None)
         ) {
-            return Err(io(std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                "an output file of a folder needs a plain file name",
-            )));
+            return Err(OutputError::Io {
+                path: final_path,
+                source: std::io::Error::new(
+                    std::io::ErrorKind::InvalidInput,
+                    "an output file of a folder needs a plain file name",
+                ),
+            });
         }
-        let mut f = std::fs::OpenOptions::new()
+        match std::fs::OpenOptions::new()
             .write(true)
             .create_new(true)
             .open(self.staging.join(name))
-            .map_err(io)?;
-        f.write_all(bytes).map_err(io)?;
-        let sync = std::thread::Builder::new()
-            .name("output-sync".into())
-            .spawn(move || f.sync_all());
-        match sync {
-            Ok(handle) => self
-                .syncs
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .push((final_path.clone(), handle)),
-            // Without a thread (the closure and its handle are gone) the sync is done here,
-            // through a handle of the same file.
-            Err(_) => std::fs::File::open(self.staging.join(name))
-                .and_then(|f| f.sync_all())
-                .map_err(io)?,
+        {
+            Ok(file) => Ok(StagedFile {
+                file,
+                final_path,
+                unsynced_bytes: 0,
+                sync: None,
+            }),
+            Err(source) => Err(OutputError::Io {
+                path: final_path,
+                source,
+            }),
+        }
+    }
+
+    /// Ends a file made with [`StagedDir::create`]: starts its last sync in the background
+    /// and returns where the file will be once committed. [`StagedDir::commit`] waits for
+    /// this sync and for any the file still has under way.
+    pub fn finish(&self, file: StagedFile) -> Result<PathBuf, OutputError> {
+        let StagedFile {
+            file,
+            final_path,
+            sync,
+            ..
+        } = file;
+        let mut syncs = self.syncs.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(pending) = sync {
+            syncs.push((final_path.clone(), pending));
+        }
+        let handle = file.try_clone().and_then(|f| {
+            std::thread::Builder::new()
+                .name("output-sync".into())
+                .spawn(move || f.sync_all())
+        });
+        match handle {
+            Ok(handle) => syncs.push((final_path.clone(), handle)),
+            // Without a thread the sync is done here.
+            Err(_) => file.sync_all().map_err(|source| OutputError::Io {
+                path: final_path.clone(),
+                source,
+            })?,
         }
         Ok(final_path)
     }
@@ -219,7 +251,9 @@ impl StagedDir {
     /// once its files and the folder itself are on the disk; returns after the parent folder
     /// (which holds the new name) is synced too, so the new folder survives a crash from
     /// then on. A file whose sync failed fails the commit, naming the file, and the previous
-    /// folder stays.
+    /// folder stays. A failed sync of the parent folder is reported too, though the rename
+    /// has happened by then: the new folder is in place and complete, only its name may not
+    /// survive a crash, which an error (not a silent success) is the honest report of.
     pub fn commit(mut self) -> Result<PathBuf, OutputError> {
         let io = |source| OutputError::Io {
             path: self.target.clone(),
@@ -280,6 +314,71 @@ fn sync_dir(dir: &Path) -> std::io::Result<()> {
         std::fs::File::open(dir)?.sync_all()
     } else {
         Ok(())
+    }
+}
+
+/// A file of a [`StagedDir`] written piece by piece ([`StagedDir::create`]). Every
+/// [`SYNC_EVERY_BYTES`] appended, a sync of what is written so far starts on a thread of its
+/// own (one at a time), so that a file written during a long computation is mostly on the
+/// disk when the computation ends and the commit waits for its tail only. Hand it back with
+/// [`StagedDir::finish`]; a file dropped instead is left unsynced in the staging folder, so
+/// the commit would not wait for it.
+#[derive(Debug)]
+pub struct StagedFile {
+    file: std::fs::File,
+    final_path: PathBuf,
+    unsynced_bytes: usize,
+    sync: Option<PendingSync>,
+}
+
+/// Bytes a [`StagedFile`] takes between the syncs it starts \[B\]: a few syncs over a
+/// 4 MB time series, each small enough to be done before the next is due.
+pub const SYNC_EVERY_BYTES: usize = 1 << 20;
+
+impl StagedFile {
+    /// Where the file will be once its folder is committed.
+    pub fn final_path(&self) -> &Path {
+        &self.final_path
+    }
+
+    /// Appends `bytes`, starting a background sync when [`SYNC_EVERY_BYTES`] have come since
+    /// the last one started and it has finished. A failed write, or a failed earlier sync,
+    /// is an error naming the file.
+    pub fn write_all(&mut self, bytes: &[u8]) -> Result<(), OutputError> {
+        self.append(bytes)?;
+        self.unsynced_bytes += bytes.len();
+        let idle = self.sync.as_ref().is_none_or(|s| s.is_finished());
+        if self.unsynced_bytes < SYNC_EVERY_BYTES || !idle {
+            return Ok(());
+        }
+        if let Some(done) = self.sync.take() {
+            let result = done
+                .join()
+                .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked")));
+            result.map_err(|source| self.error(source))?;
+        }
+        let handle = self.file.try_clone().and_then(|f| {
+            std::thread::Builder::new()
+                .name("output-sync".into())
+                .spawn(move || f.sync_data())
+        });
+        // Without a thread, no early sync: the last one (at `finish`) covers everything.
+        self.sync = handle.ok();
+        self.unsynced_bytes = 0;
+        Ok(())
+    }
+
+    fn append(&mut self, bytes: &[u8]) -> Result<(), OutputError> {
+        self.file
+            .write_all(bytes)
+            .map_err(|source| self.error(source))
+    }
+
+    fn error(&self, source: std::io::Error) -> OutputError {
+        OutputError::Io {
+            path: self.final_path.clone(),
+            source,
+        }
     }
 }
 
@@ -392,14 +491,43 @@ mod tests {
             "..",
         ] {
             assert!(staged.write(bad, b"x").is_err(), "{bad:?} refused");
+            assert!(staged.create(bad).is_err(), "{bad:?} refused");
         }
         staged.write("a.csv", b"first").unwrap();
+        assert!(staged.create("a.csv").is_err(), "no second file of a name");
         let again = staged.write("a.csv", b"second").unwrap_err();
         assert!(again.to_string().contains("a.csv"), "{again}");
         staged.commit().unwrap();
         assert_eq!(names(&root), ["run"], "nothing written beside the folder");
         assert_eq!(names(&target), ["a.csv"]);
         assert_eq!(std::fs::read(target.join("a.csv")).unwrap(), b"first");
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    /// A file written in pieces of uneven size across several early syncs (some still under
+    /// way when the next pieces come) holds every byte in order once committed.
+    #[test]
+    fn a_file_written_piece_by_piece_holds_its_pieces_in_order() {
+        let root = fresh_root("staged-pieces");
+        let target = root.join("run");
+        let staged = StagedDir::new(&target, "summary.json").unwrap();
+        let mut file = staged.create("timeseries.csv").unwrap();
+        assert_eq!(file.final_path(), target.join("timeseries.csv"));
+        let mut expected = Vec::new();
+        let mut seed = 1u32;
+        while expected.len() < 3 * SYNC_EVERY_BYTES + 12_345 {
+            // Pieces of 1 to ~200 kB, each of one repeated byte that changes piece by piece.
+            seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            let piece = vec![b'a' + (seed >> 16) as u8 % 26; 1 + (seed >> 8) as usize % 200_000];
+            file.write_all(&piece).unwrap();
+            expected.extend_from_slice(&piece);
+        }
+        let path = staged.finish(file).unwrap();
+        staged.write("summary.json", b"{}").unwrap();
+        staged.commit().unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), expected);
+        assert_eq!(names(&target), ["summary.json", "timeseries.csv"]);
+        assert_eq!(names(&root), ["run"]);
         std::fs::remove_dir_all(&root).unwrap();
     }
 

@@ -14,4 +14,4 @@
 
 pub mod atomic;
 
-pub use atomic::{write_atomic, OutputError, StagedDir};
+pub use atomic::{write_atomic, OutputError, StagedDir, StagedFile, SYNC_EVERY_BYTES};

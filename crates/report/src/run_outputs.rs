@@ -52,12 +52,19 @@ impl std::fmt::Debug for TimeSeriesCsv {
     }
 }
 
+/// Most bytes [`TimeSeriesCsv::new`] reserves up front \[B\] (a 14 s lane change of the
+/// 8-axle vehicle at the 10 ms output period is about 4 MB).
+pub const MAX_RESERVED_CSV_BYTES: usize = 32 << 20;
+
 impl TimeSeriesCsv {
     /// Starts the text with the header line of `columns`, with room for about `rows` rows.
     pub fn new(columns: &[String], rows: usize) -> Self {
         // About 19 bytes a value in a simulated series (17 significant digits, sign, point,
-        // comma): one allocation, no copy as the text grows.
-        let mut text = String::with_capacity(rows * columns.len() * 20 + 1024);
+        // comma): one allocation, no copy as the text grows. Capped, so that a long run at
+        // the row limit does not reserve hundreds of MB before its first row (the text
+        // grows by doubling past the cap).
+        let estimate = rows.saturating_mul(columns.len()).saturating_mul(20);
+        let mut text = String::with_capacity(estimate.min(MAX_RESERVED_CSV_BYTES) + 1024);
         text.push_str(&columns.join(","));
         text.push('\n');
         Self {
@@ -81,6 +88,18 @@ impl TimeSeriesCsv {
             }
         }
         self.text.push('\n');
+    }
+
+    /// The text formatted since the last [`TimeSeriesCsv::clear`] (from the header on, at
+    /// first).
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// Forgets the text formatted so far, keeping its room: for a writer that passes the
+    /// text on as it grows rather than at the end.
+    pub fn clear(&mut self) {
+        self.text.clear();
     }
 
     /// The text.
