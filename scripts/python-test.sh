@@ -44,7 +44,8 @@ echo "python-test: bindings linted in $((SECONDS - start)) s"
 # The release profile, as `pip install ./crates/python` builds it (what users get). It does
 # not reuse the test build: pyo3's macros turn on more syn features, which rebuilds serde and
 # every crate above it anyway, so the dev profile would save no build and test a config
-# nobody installs.
+# nobody installs. The wheel and the CLI (test profile) compute the same bits (no fast-math
+# anywhere), which the tests check.
 start=$SECONDS
 "$work/venv/bin/maturin" build --release -q -i "$py" -m crates/python/Cargo.toml --out "$work/wheels"
 echo "python-test: wheel built in $((SECONDS - start)) s"

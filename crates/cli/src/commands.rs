@@ -340,22 +340,24 @@ impl CsvWhileRunning {
         if let Some(tx) = self.rows.take() {
             let _ = tx.send(std::mem::take(&mut self.chunk));
         }
-        let from_thread = self
-            .writer
-            .take()
-            .and_then(|w| w.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
+        let lost = |message: &str| multiaxle_output::OutputError::Content {
+            path: self.path.clone(),
+            message: message.into(),
+        };
+        let from_thread = match self.writer.take().map(|w| w.join()) {
+            Some(Ok(written)) => written,
+            Some(Err(_)) => Some(Err(lost("the time-series writer panicked"))),
+            None => None,
+        };
         let file = match (from_thread, self.file.take()) {
             (Some(written), _) => written,
             (None, Some(mut file)) => {
                 let text = multiaxle_report::run_outputs::timeseries_csv(&self.series);
-                file.write_all(text.as_bytes()).map(|()| file)
+                file.append(text.as_bytes()).map(|()| file)
             }
-            (None, None) => Err(multiaxle_output::OutputError::Content {
-                path: self.path.clone(),
-                message: "the time-series writer lost its file".into(),
-            }),
+            (None, None) => Err(lost("the time-series writer lost its file")),
         };
-        (self.series, file)
+        (std::mem::take(&mut self.series), file)
     }
 }
 
@@ -375,8 +377,20 @@ fn write_csv_rows(
             csv.clear();
         }
     }
-    file.write_all(csv.text().as_bytes())?;
+    // The last piece without an early sync: `StagedDir::finish` starts the file's last one.
+    file.append(csv.text().as_bytes())?;
     Ok(file)
+}
+
+/// A recorder dropped before its `finish` (a run that unwinds) stops its thread before the
+/// staging folder goes, so that nothing still writes into it.
+impl Drop for CsvWhileRunning {
+    fn drop(&mut self) {
+        self.rows = None;
+        if let Some(writer) = self.writer.take() {
+            let _ = writer.join();
+        }
+    }
 }
 
 impl multiaxle_sim::record::Recorder for CsvWhileRunning {
@@ -1062,6 +1076,10 @@ mod tests {
             &mut |_| {},
         )
         .unwrap();
+        assert!(
+            r.timeseries.writer.is_some(),
+            "the text was written on its thread"
+        );
         let (series, file) = r.timeseries.finish();
         let path = staged.finish(file.unwrap()).unwrap();
         staged.commit().unwrap();
@@ -1079,5 +1097,26 @@ mod tests {
         );
         assert_eq!(text, multiaxle_report::run_outputs::timeseries_csv(&series));
         assert_eq!(text.lines().count(), 1 + series.rows.len());
+    }
+
+    /// Without a thread (none could be started) the file gets the same text, formatted
+    /// from the series after the run.
+    #[test]
+    fn without_a_thread_the_csv_is_written_from_the_series() {
+        let root = std::env::temp_dir().join(format!("multiaxle-csv-late-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let staged = multiaxle_output::StagedDir::new(&root.join("out"), "summary.json").unwrap();
+        let mut recorder = CsvWhileRunning::new(staged.create("timeseries.csv").unwrap());
+        recorder.series.columns = vec!["t_s".into(), "yaw_rate_radps".into()];
+        recorder.series.rows = (0..500)
+            .map(|i| vec![f64::from(i) * 0.01, (f64::from(i) * 0.1).sin() * 1e-3])
+            .collect();
+        let (series, file) = recorder.finish();
+        let path = staged.finish(file.unwrap()).unwrap();
+        staged.commit().unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let _ = std::fs::remove_dir_all(&root);
+        assert_eq!(series.rows.len(), 500);
+        assert_eq!(text, multiaxle_report::run_outputs::timeseries_csv(&series));
     }
 }

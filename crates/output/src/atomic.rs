@@ -64,21 +64,25 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 /// that the next [`StagedDir::new`] for the same target removes. Dropping an uncommitted
 /// `StagedDir` (an error on the way) removes its staging folder.
 ///
-/// Files written with [`StagedDir::write`] are plain files of the staging folder (no
-/// temporary file and rename each: nobody sees the staging folder, and the folder rename is
-/// the atomic step). Each one's sync to the disk starts on a thread of its own as soon as it
-/// is written, so that the syncs overlap each other and the work that produces the next
-/// files; [`StagedDir::commit`] waits for them all and for a sync of the staging folder
-/// before the rename, then syncs the parent folder. When `commit` returns, the new folder
-/// and every file in it are on the disk.
+/// Files written with [`StagedDir::write`] (whole) or [`StagedDir::create`] (piece by
+/// piece, see [`StagedFile`]) are plain files of the staging folder (no temporary file and
+/// rename each: nobody sees the staging folder, and the folder rename is the atomic step).
+/// Each one's last sync to the disk starts on a thread of its own as soon as it is complete
+/// (a piece-by-piece file also starts syncs as it grows), so that the syncs overlap each
+/// other and the work that produces the next files; [`StagedDir::commit`] waits for them all
+/// and for a sync of the staging folder before the rename, then syncs the parent folder, and
+/// refuses to commit while a created file has not been handed back. When `commit` returns,
+/// the new folder and every file in it are on the disk.
 #[derive(Debug)]
 pub struct StagedDir {
     target: PathBuf,
     staging: PathBuf,
     committed: bool,
-    /// The syncs under way of the files written with [`StagedDir::write`], each with the
-    /// final path of its file (for the error message).
+    /// The syncs under way of the files written or finished, each with the final path of
+    /// its file (for the error message).
     syncs: Mutex<Vec<(PathBuf, PendingSync)>>,
+    /// Files created and not yet finished: the commit cannot vouch for them.
+    open_files: std::sync::atomic::AtomicUsize,
 }
 
 /// A file's sync to the disk, running on its own thread.
@@ -148,6 +152,7 @@ impl StagedDir {
             staging,
             committed: false,
             syncs: Mutex::new(Vec::new()),
+            open_files: std::sync::atomic::AtomicUsize::new(0),
         })
     }
 
@@ -204,12 +209,17 @@ impl StagedDir {
             .create_new(true)
             .open(self.staging.join(name))
         {
-            Ok(file) => Ok(StagedFile {
-                file,
-                final_path,
-                unsynced_bytes: 0,
-                sync: None,
-            }),
+            Ok(file) => {
+                self.open_files
+                    .fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                Ok(StagedFile {
+                    file,
+                    final_path,
+                    unsynced_bytes: 0,
+                    sync: None,
+                    syncs_started: 0,
+                })
+            }
             Err(source) => Err(OutputError::Io {
                 path: final_path,
                 source,
@@ -227,24 +237,35 @@ impl StagedDir {
             sync,
             ..
         } = file;
-        let mut syncs = self.syncs.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(pending) = sync {
-            syncs.push((final_path.clone(), pending));
-        }
+        self.open_files
+            .fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
         let handle = file.try_clone().and_then(|f| {
             std::thread::Builder::new()
                 .name("output-sync".into())
                 .spawn(move || f.sync_all())
         });
-        match handle {
-            Ok(handle) => syncs.push((final_path.clone(), handle)),
-            // Without a thread the sync is done here.
-            Err(_) => file.sync_all().map_err(|source| OutputError::Io {
-                path: final_path.clone(),
-                source,
-            })?,
+        // Without a thread the sync is done here, outside the lock.
+        let last = match handle {
+            Ok(handle) => Some(handle),
+            Err(_) => {
+                file.sync_all().map_err(|source| OutputError::Io {
+                    path: final_path.clone(),
+                    source,
+                })?;
+                None
+            }
+        };
+        let mut syncs = self.syncs.lock().unwrap_or_else(|e| e.into_inner());
+        for pending in [sync, last].into_iter().flatten() {
+            syncs.push((final_path.clone(), pending));
         }
         Ok(final_path)
+    }
+
+    /// Syncs under way (started and not yet waited for by the commit).
+    #[cfg(test)]
+    fn pending_syncs(&self) -> usize {
+        self.syncs.lock().map(|s| s.len()).unwrap_or(0)
     }
 
     /// Moves the staging folder into place as the target, replacing a previous one whole,
@@ -259,6 +280,12 @@ impl StagedDir {
             path: self.target.clone(),
             source,
         };
+        let open = self.open_files.load(std::sync::atomic::Ordering::SeqCst);
+        if open > 0 {
+            return Err(io(std::io::Error::other(format!(
+                "{open} file(s) of the folder were created but not finished"
+            ))));
+        }
         // The staging folder's own entries sync alongside the files' data.
         let staging = self.staging.clone();
         let folder_sync = std::thread::Builder::new()
@@ -318,17 +345,19 @@ fn sync_dir(dir: &Path) -> std::io::Result<()> {
 }
 
 /// A file of a [`StagedDir`] written piece by piece ([`StagedDir::create`]). Every
-/// [`SYNC_EVERY_BYTES`] appended, a sync of what is written so far starts on a thread of its
-/// own (one at a time), so that a file written during a long computation is mostly on the
-/// disk when the computation ends and the commit waits for its tail only. Hand it back with
-/// [`StagedDir::finish`]; a file dropped instead is left unsynced in the staging folder, so
-/// the commit would not wait for it.
+/// [`SYNC_EVERY_BYTES`] appended with [`StagedFile::write_all`], a sync of what is written so
+/// far starts on a thread of its own (one at a time), so that a file written during a long
+/// computation is mostly on the disk when the computation ends and the commit waits for its
+/// tail only. Hand it back with [`StagedDir::finish`]: a file dropped instead makes the
+/// folder's commit fail (it would hold a file nobody synced).
 #[derive(Debug)]
 pub struct StagedFile {
     file: std::fs::File,
     final_path: PathBuf,
     unsynced_bytes: usize,
     sync: Option<PendingSync>,
+    /// Early syncs started so far.
+    syncs_started: usize,
 }
 
 /// Bytes a [`StagedFile`] takes between the syncs it starts \[B\]: a few syncs over a
@@ -364,11 +393,14 @@ impl StagedFile {
         });
         // Without a thread, no early sync: the last one (at `finish`) covers everything.
         self.sync = handle.ok();
+        self.syncs_started += usize::from(self.sync.is_some());
         self.unsynced_bytes = 0;
         Ok(())
     }
 
-    fn append(&mut self, bytes: &[u8]) -> Result<(), OutputError> {
+    /// Appends `bytes` without starting a sync: for the last piece (or a file written
+    /// whole), which the sync that [`StagedDir::finish`] starts covers anyway.
+    pub fn append(&mut self, bytes: &[u8]) -> Result<(), OutputError> {
         self.file
             .write_all(bytes)
             .map_err(|source| self.error(source))
@@ -504,8 +536,8 @@ mod tests {
         std::fs::remove_dir_all(&root).unwrap();
     }
 
-    /// A file written in pieces of uneven size across several early syncs (some still under
-    /// way when the next pieces come) holds every byte in order once committed.
+    /// A file written in pieces of uneven size across early syncs holds every byte in order
+    /// once committed, and the commit waits for its syncs.
     #[test]
     fn a_file_written_piece_by_piece_holds_its_pieces_in_order() {
         let root = fresh_root("staged-pieces");
@@ -522,13 +554,56 @@ mod tests {
             file.write_all(&piece).unwrap();
             expected.extend_from_slice(&piece);
         }
+        assert!(file.syncs_started >= 1, "an early sync was started");
         let path = staged.finish(file).unwrap();
+        assert!(
+            staged.pending_syncs() >= 1,
+            "the commit has the file's syncs to wait for"
+        );
         staged.write("summary.json", b"{}").unwrap();
         staged.commit().unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), expected);
         assert_eq!(names(&target), ["summary.json", "timeseries.csv"]);
         assert_eq!(names(&root), ["run"]);
         std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    #[test]
+    fn a_created_file_not_handed_back_fails_the_commit_and_the_old_folder_stays() {
+        let root = fresh_root("staged-open");
+        let target = root.join("run");
+        let first = StagedDir::new(&target, "summary.json").unwrap();
+        first.write("summary.json", b"{}").unwrap();
+        first.commit().unwrap();
+        let second = StagedDir::new(&target, "summary.json").unwrap();
+        let mut file = second.create("timeseries.csv").unwrap();
+        file.write_all(b"t_s\n").unwrap();
+        drop(file);
+        let err = second.commit().unwrap_err().to_string();
+        assert!(err.contains("not finished"), "{err}");
+        assert_eq!(
+            names(&target),
+            ["summary.json"],
+            "the previous folder stays"
+        );
+        assert_eq!(names(&root), ["run"], "the staging folder is removed");
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    #[test]
+    fn a_failed_piece_names_the_file() {
+        let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
+            return; // not a Linux machine: no device that is always full
+        };
+        let mut file = StagedFile {
+            file: full,
+            final_path: PathBuf::from("out/timeseries.csv"),
+            unsynced_bytes: 0,
+            sync: None,
+            syncs_started: 0,
+        };
+        let err = file.write_all(&[b'x'; 4096]).unwrap_err().to_string();
+        assert!(err.contains("timeseries.csv"), "{err}");
     }
 
     #[test]

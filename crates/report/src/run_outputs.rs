@@ -291,16 +291,6 @@ pub fn wear_bars(runs: &[(&str, &RunResult)], title: &str) -> BarChart {
 /// The file names and texts of one run's tables, with `suffix` in the names (empty for a
 /// single run): the time series, then the wear, as [`write_run_files`] writes them.
 pub fn run_files(r: &RunResult, suffix: &str) -> [(String, String); 2] {
-    run_files_with_csv(r, suffix, timeseries_csv(&r.timeseries))
-}
-
-/// [`run_files`] with the time-series text already formatted (by [`TimeSeriesCsv`], as the
-/// run recorded its rows): `timeseries_csv` must be [`timeseries_csv`] of the run's series.
-pub fn run_files_with_csv(
-    r: &RunResult,
-    suffix: &str,
-    timeseries_csv: String,
-) -> [(String, String); 2] {
     let name = |base: &str, ext: &str| {
         if suffix.is_empty() {
             format!("{base}.{ext}")
@@ -309,7 +299,7 @@ pub fn run_files_with_csv(
         }
     };
     [
-        (name("timeseries", "csv"), timeseries_csv),
+        (name("timeseries", "csv"), timeseries_csv(&r.timeseries)),
         (name("wear", "csv"), wear_csv(&r.wear)),
     ]
 }
