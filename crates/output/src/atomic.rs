@@ -91,7 +91,9 @@ type PendingSync = std::thread::JoinHandle<std::io::Result<()>>;
 impl StagedDir {
     /// Prepares a staging folder for `target`, first removing stale staging and old folders
     /// of `target` left by killed processes (on Linux, one whose process still runs is left
-    /// alone). An existing `target` is replaced at the commit only if it is empty or holds
+    /// alone). A stale old folder while `target` is missing is a process killed between the
+    /// two renames of its commit: that old folder is the previous complete output and is
+    /// moved back into place, not removed. An existing `target` is replaced at the commit only if it is empty or holds
     /// `marker` (a file every complete output has, e.g. `summary.json`): a folder of other
     /// files is refused, never deleted.
     pub fn new(target: &Path, marker: &str) -> Result<Self, OutputError> {
@@ -140,7 +142,10 @@ impl StagedDir {
             if let Some(pid) = pid {
                 let alive =
                     Path::new("/proc").join(pid).exists() && pid != std::process::id().to_string();
-                if !alive {
+                let old = file.starts_with(&format!(".{name}.old-"));
+                if !alive && old && !target.exists() {
+                    std::fs::rename(entry.path(), target).map_err(io)?;
+                } else if !alive {
                     let _ = std::fs::remove_dir_all(entry.path());
                 }
             }
@@ -318,7 +323,13 @@ impl StagedDir {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => false,
             Err(e) => return Err(io(e)),
         };
-        std::fs::rename(&self.staging, &self.target).map_err(io)?;
+        if let Err(e) = std::fs::rename(&self.staging, &self.target) {
+            // The previous output back into place: a failed commit leaves it as it was.
+            if had_old {
+                let _ = std::fs::rename(&old, &self.target);
+            }
+            return Err(io(e));
+        }
         self.committed = true;
         let parent = self
             .target
@@ -564,6 +575,44 @@ mod tests {
         staged.commit().unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), expected);
         assert_eq!(names(&target), ["summary.json", "timeseries.csv"]);
+        assert_eq!(names(&root), ["run"]);
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    /// A process killed between its commit's two renames leaves no target and the previous
+    /// output as a hidden old folder: the next run into the folder puts it back (and, if
+    /// that run fails too, the previous output is still there).
+    #[test]
+    fn a_commit_killed_between_its_renames_loses_nothing() {
+        let root = fresh_root("staged-killed");
+        let target = root.join("run");
+        let old = root.join(".run.old-4294967295");
+        write_atomic(&old.join("summary.json"), b"{\"run\": 1}").unwrap();
+        let stale_staging = root.join(".run.staging-4294967295");
+        write_atomic(&stale_staging.join("summary.json"), b"{\"run\": 2}").unwrap();
+        let staged = StagedDir::new(&target, "summary.json").unwrap();
+        assert_eq!(
+            names(&target),
+            ["summary.json"],
+            "the previous output is back"
+        );
+        assert_eq!(
+            std::fs::read(target.join("summary.json")).unwrap(),
+            b"{\"run\": 1}"
+        );
+        drop(staged);
+        assert_eq!(
+            names(&root),
+            ["run"],
+            "stale folders gone, the output stays"
+        );
+        let again = StagedDir::new(&target, "summary.json").unwrap();
+        again.write("summary.json", b"{\"run\": 3}").unwrap();
+        again.commit().unwrap();
+        assert_eq!(
+            std::fs::read(target.join("summary.json")).unwrap(),
+            b"{\"run\": 3}"
+        );
         assert_eq!(names(&root), ["run"]);
         std::fs::remove_dir_all(&root).unwrap();
     }
