@@ -121,7 +121,8 @@ pub fn simulate_files(
         .unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
     // The run's files are written into a fresh staging folder beside the target and moved
     // into place whole at the end (see `StagedDir`): a killed run never leaves a mix of new
-    // and old files, and its leftovers are removed by the next run into the same folder.
+    // and old files, and the next run into the same folder clears its leftovers (or puts
+    // the previous output back, if the kill came between the commit's two renames).
     let staged = multiaxle_output::StagedDir::new(&target, "summary.json")?;
     let bar = if progress {
         progress_bar(&format!("{} on {}", sc.name, v.name()))

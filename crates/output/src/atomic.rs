@@ -61,7 +61,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 /// [`StagedDir::commit`] renames that into place, replacing the previous folder. A process
 /// killed at any moment thus leaves either the previous complete folder or the new complete
 /// one, never a mix; what it leaves behind is a hidden staging (or `.NAME.old-PID`) folder
-/// that the next [`StagedDir::new`] for the same target removes. Dropping an uncommitted
+/// that the next [`StagedDir::new`] for the same target clears ([`recover_stale`]). Killed in
+/// the instant between the commit's two renames, it leaves no target and the previous folder
+/// under its hidden old name, until that next `new` moves it back. Dropping an uncommitted
 /// `StagedDir` (an error on the way) removes its staging folder.
 ///
 /// Files written with [`StagedDir::write`] (whole) or [`StagedDir::create`] (piece by
@@ -81,42 +83,26 @@ pub struct StagedDir {
     /// The syncs under way of the files written or finished, each with the final path of
     /// its file (for the error message).
     syncs: Mutex<Vec<(PathBuf, PendingSync)>>,
-    /// Files created and not yet finished: the commit cannot vouch for them.
-    open_files: std::sync::atomic::AtomicUsize,
+    /// Files created and not yet finished (their final paths): the commit cannot vouch for
+    /// them.
+    open_files: Mutex<Vec<PathBuf>>,
 }
 
 /// A file's sync to the disk, running on its own thread.
 type PendingSync = std::thread::JoinHandle<std::io::Result<()>>;
 
 impl StagedDir {
-    /// Prepares a staging folder for `target`, first removing stale staging and old folders
-    /// of `target` left by killed processes (on Linux, one whose process still runs is left
-    /// alone). A stale old folder while `target` is missing is a process killed between the
-    /// two renames of its commit: that old folder is the previous complete output and is
-    /// moved back into place, not removed. An existing `target` is replaced at the commit only if it is empty or holds
-    /// `marker` (a file every complete output has, e.g. `summary.json`): a folder of other
-    /// files is refused, never deleted.
+    /// Prepares a staging folder for `target`, first clearing what killed processes left
+    /// beside it (see [`recover_stale`]), then checking that an existing `target` may be
+    /// replaced at the commit: only if it is empty or holds `marker` (a file every complete
+    /// output has, e.g. `summary.json`); a folder of other files is refused, never deleted.
+    /// One `StagedDir` per target and process at a time: a second one for the same target
+    /// would take over the first one's staging folder.
     pub fn new(target: &Path, marker: &str) -> Result<Self, OutputError> {
         let io = |source| OutputError::Io {
             path: target.to_path_buf(),
             source,
         };
-        if target.exists() {
-            let replaceable = target.is_dir()
-                && (target.join(marker).is_file()
-                    || std::fs::read_dir(target)
-                        .map(|mut d| d.next().is_none())
-                        .unwrap_or(false));
-            if !replaceable {
-                return Err(io(std::io::Error::new(
-                    std::io::ErrorKind::AlreadyExists,
-                    format!(
-                        "exists and is not an earlier output (no {marker}); it would be \
-                         replaced whole: choose another output folder or remove it"
-                    ),
-                )));
-            }
-        }
         let name = target
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -133,21 +119,24 @@ impl StagedDir {
             .unwrap_or(Path::new("."))
             .to_path_buf();
         std::fs::create_dir_all(&parent).map_err(io)?;
-        for entry in std::fs::read_dir(&parent).map_err(io)?.flatten() {
-            let file = entry.file_name().to_string_lossy().into_owned();
-            let pid = [".staging-", ".old-"].iter().find_map(|kind| {
-                file.strip_prefix(&format!(".{name}{kind}"))
-                    .filter(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()))
-            });
-            if let Some(pid) = pid {
-                let alive =
-                    Path::new("/proc").join(pid).exists() && pid != std::process::id().to_string();
-                let old = file.starts_with(&format!(".{name}.old-"));
-                if !alive && old && !target.exists() {
-                    std::fs::rename(entry.path(), target).map_err(io)?;
-                } else if !alive {
-                    let _ = std::fs::remove_dir_all(entry.path());
-                }
+        // Only a folder target can be recovered or replaced; a file is refused below.
+        if !target.exists() || target.is_dir() {
+            recover_stale(target, &parent, &name).map_err(io)?;
+        }
+        if target.exists() {
+            let replaceable = target.is_dir()
+                && (target.join(marker).is_file()
+                    || std::fs::read_dir(target)
+                        .map(|mut d| d.next().is_none())
+                        .unwrap_or(false));
+            if !replaceable {
+                return Err(io(std::io::Error::new(
+                    std::io::ErrorKind::AlreadyExists,
+                    format!(
+                        "exists and is not an earlier output (no {marker}); it would be \
+                         replaced whole: choose another output folder or remove it"
+                    ),
+                )));
             }
         }
         let staging = parent.join(format!(".{name}.staging-{}", std::process::id()));
@@ -157,7 +146,7 @@ impl StagedDir {
             staging,
             committed: false,
             syncs: Mutex::new(Vec::new()),
-            open_files: std::sync::atomic::AtomicUsize::new(0),
+            open_files: Mutex::new(Vec::new()),
         })
     }
 
@@ -216,7 +205,9 @@ impl StagedDir {
         {
             Ok(file) => {
                 self.open_files
-                    .fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .push(final_path.clone());
                 Ok(StagedFile {
                     file,
                     final_path,
@@ -242,24 +233,33 @@ impl StagedDir {
             sync,
             ..
         } = file;
-        self.open_files
-            .fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
+        let io = |source| OutputError::Io {
+            path: final_path.clone(),
+            source,
+        };
+        let mut open = self.open_files.lock().unwrap_or_else(|e| e.into_inner());
+        let Some(index) = open.iter().position(|p| *p == final_path) else {
+            return Err(io(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "not a file of this output folder (made by another one's `create`)",
+            )));
+        };
         let handle = file.try_clone().and_then(|f| {
             std::thread::Builder::new()
                 .name("output-sync".into())
                 .spawn(move || f.sync_all())
         });
-        // Without a thread the sync is done here, outside the lock.
+        // Without a thread the sync is done here (a failure leaves the file open, so that the
+        // commit refuses it too).
         let last = match handle {
             Ok(handle) => Some(handle),
             Err(_) => {
-                file.sync_all().map_err(|source| OutputError::Io {
-                    path: final_path.clone(),
-                    source,
-                })?;
+                file.sync_all().map_err(io)?;
                 None
             }
         };
+        open.swap_remove(index);
+        drop(open);
         let mut syncs = self.syncs.lock().unwrap_or_else(|e| e.into_inner());
         for pending in [sync, last].into_iter().flatten() {
             syncs.push((final_path.clone(), pending));
@@ -285,11 +285,16 @@ impl StagedDir {
             path: self.target.clone(),
             source,
         };
-        let open = self.open_files.load(std::sync::atomic::Ordering::SeqCst);
-        if open > 0 {
-            return Err(io(std::io::Error::other(format!(
-                "{open} file(s) of the folder were created but not finished"
-            ))));
+        let open = std::mem::take(&mut *self.open_files.lock().unwrap_or_else(|e| e.into_inner()));
+        if let Some(first) = open.first() {
+            return Err(OutputError::Io {
+                path: first.clone(),
+                source: std::io::Error::other(format!(
+                    "created but not finished ({} such file(s) in the folder): the folder is \
+                     not committed",
+                    open.len()
+                )),
+            });
         }
         // The staging folder's own entries sync alongside the files' data.
         let staging = self.staging.clone();
@@ -342,6 +347,89 @@ impl StagedDir {
         }
         synced.map_err(io)?;
         Ok(self.target.clone())
+    }
+}
+
+/// Clears the hidden folders of `target` (named `name`, in `parent`) that killed processes
+/// left: `.NAME.staging-PID` and `.NAME.old-PID` of a process that no longer runs (on Linux,
+/// by `/proc`; elsewhere every such folder counts as stale, and so does one of this very
+/// process, whose PID a dead process may have had before a restart). A staging folder and
+/// an old folder of the same dead PID while `target` is missing are a commit killed between
+/// its two renames: the old folder is the previous complete output and is moved back into
+/// place (if several commits were killed so, the one renamed last, by its change time).
+/// Everything else stale is removed. An old folder without its staging partner is never
+/// restored: it may be one whose removal was cut short, or an output the user deleted.
+pub fn recover_stale(target: &Path, parent: &Path, name: &str) -> std::io::Result<()> {
+    let mut staging_pids = Vec::new();
+    let mut old = Vec::new();
+    for entry in std::fs::read_dir(parent)?.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        for (kind, list) in [(".staging-", &mut staging_pids), (".old-", &mut old)] {
+            let pid = file
+                .strip_prefix(&format!(".{name}{kind}"))
+                .filter(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()));
+            if let Some(pid) = pid {
+                let alive =
+                    Path::new("/proc").join(pid).exists() && pid != std::process::id().to_string();
+                if !alive {
+                    list.push((pid.to_string(), entry.path()));
+                }
+            }
+        }
+    }
+    let staging_pids: Vec<String> = staging_pids
+        .into_iter()
+        .map(|(pid, path)| {
+            let _ = std::fs::remove_dir_all(path);
+            pid
+        })
+        .collect();
+    let mut restorable: Vec<(i128, PathBuf)> = Vec::new();
+    for (pid, path) in old {
+        if !target.exists() && staging_pids.contains(&pid) {
+            restorable.push((change_time_ns(&path), path));
+        } else {
+            let _ = std::fs::remove_dir_all(path);
+        }
+    }
+    restorable.sort();
+    if let Some((_, newest)) = restorable.pop() {
+        match std::fs::rename(&newest, target) {
+            Ok(()) => {}
+            // Another process restored or committed first: its folder stands.
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::NotFound
+                        | std::io::ErrorKind::AlreadyExists
+                        | std::io::ErrorKind::DirectoryNotEmpty
+                ) => {}
+            Err(e) => return Err(e),
+        }
+    }
+    for (_, path) in restorable {
+        let _ = std::fs::remove_dir_all(path);
+    }
+    Ok(())
+}
+
+/// When `path`'s inode last changed \[ns since the epoch\] (a rename changes it), or its
+/// modification time where there is no change time; 0 if unknown.
+fn change_time_ns(path: &Path) -> i128 {
+    let Ok(meta) = std::fs::metadata(path) else {
+        return 0;
+    };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        i128::from(meta.ctime()) * 1_000_000_000 + i128::from(meta.ctime_nsec())
+    }
+    #[cfg(not(unix))]
+    {
+        meta.modified()
+            .ok()
+            .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+            .map_or(0, |d| d.as_nanos() as i128)
     }
 }
 
@@ -567,9 +655,12 @@ mod tests {
         }
         assert!(file.syncs_started >= 1, "an early sync was started");
         let path = staged.finish(file).unwrap();
-        assert!(
-            staged.pending_syncs() >= 1,
-            "the commit has the file's syncs to wait for"
+        // The early sync still under way (the last one started is never joined by a write)
+        // and the last one.
+        assert_eq!(
+            staged.pending_syncs(),
+            2,
+            "the commit has both syncs to wait for"
         );
         staged.write("summary.json", b"{}").unwrap();
         staged.commit().unwrap();
@@ -618,6 +709,63 @@ mod tests {
     }
 
     #[test]
+    fn a_file_of_another_folder_is_refused() {
+        let root = fresh_root("staged-foreign");
+        let x = StagedDir::new(&root.join("x"), "summary.json").unwrap();
+        let y = StagedDir::new(&root.join("y"), "summary.json").unwrap();
+        let theirs = y.create("b.csv").unwrap();
+        let err = x.finish(theirs).unwrap_err().to_string();
+        assert!(err.contains("b.csv") && err.contains("another"), "{err}");
+        drop((x, y));
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    /// Only a commit killed between its renames (an old folder and a staging folder of the
+    /// same dead process, no target) is undone; of several, the one renamed last. A lone
+    /// old folder (a removal cut short, an output the user deleted) is removed, and so is
+    /// every stale folder once the target stands.
+    #[test]
+    fn only_a_commit_killed_between_its_renames_is_undone() {
+        let root = fresh_root("staged-recover");
+        let target = root.join("run");
+        let dead = |pid: u32, kind: &str, text: &[u8]| {
+            let dir = root.join(format!(".run.{kind}-{pid}"));
+            write_atomic(&dir.join("summary.json"), text).unwrap();
+        };
+        // A lone old folder: not restored.
+        dead(4_294_967_201, "old", b"lone");
+        drop(StagedDir::new(&target, "summary.json").unwrap());
+        assert!(
+            !target.exists(),
+            "a lone old folder is not an output to bring back"
+        );
+        assert!(names(&root).is_empty(), "{:?}", names(&root));
+        // Two commits killed between their renames: the later one's old folder wins.
+        dead(4_294_967_202, "staging", b"new 1");
+        dead(4_294_967_202, "old", b"older");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        dead(4_294_967_203, "staging", b"new 2");
+        dead(4_294_967_203, "old", b"newer");
+        let staged = StagedDir::new(&target, "summary.json").unwrap();
+        assert_eq!(
+            std::fs::read(target.join("summary.json")).unwrap(),
+            b"newer"
+        );
+        drop(staged);
+        assert_eq!(names(&root), ["run"], "the other stale folders are gone");
+        // With the target in place, a stale pair is removed, not restored over it.
+        dead(4_294_967_204, "staging", b"stale");
+        dead(4_294_967_204, "old", b"stale");
+        drop(StagedDir::new(&target, "summary.json").unwrap());
+        assert_eq!(
+            std::fs::read(target.join("summary.json")).unwrap(),
+            b"newer"
+        );
+        assert_eq!(names(&root), ["run"]);
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    #[test]
     fn a_created_file_not_handed_back_fails_the_commit_and_the_old_folder_stays() {
         let root = fresh_root("staged-open");
         let target = root.join("run");
@@ -630,6 +778,10 @@ mod tests {
         drop(file);
         let err = second.commit().unwrap_err().to_string();
         assert!(err.contains("not finished"), "{err}");
+        assert!(
+            err.contains("timeseries.csv"),
+            "the error names the file: {err}"
+        );
         assert_eq!(
             names(&target),
             ["summary.json"],
