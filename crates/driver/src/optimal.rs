@@ -769,9 +769,10 @@ impl OptimalPreviewDriver {
         // of station there (second order in the slope, but 3 % on the ISO course's ramps).
         let step = u * self.optimal.sample_time_s * self.path.station_per_tangent_length(f);
         let n = self.optimal.preview_samples();
+        let path = self.path.sampler();
         for (m, wj) in self.w.iter_mut().enumerate() {
             let j = (m * PREVIEW_KNOT_STRIDE).min(n);
-            let (qx, qy) = self.path.position_at(f.station_m + step * j as f64);
+            let (qx, qy) = path.position_at(f.station_m + step * j as f64);
             let (gx, gy) = (qx - f.x_m, qy - f.y_m);
             let dy = -gx * s + gy * c;
             *wj = if dy.is_finite() { dy } else { 0.0 };

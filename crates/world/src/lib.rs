@@ -15,6 +15,7 @@ pub mod path;
 pub mod road;
 
 pub use path::{
-    cones_hit, BodyRect, Circle, Cone, ConeHit, Iso3888Layout, Line, Path, Pose, Side, SmoothDlc,
+    cones_hit, BodyRect, Circle, Cone, ConeHit, Iso3888Layout, Line, Path, PathSampler, Pose, Side,
+    SmoothDlc,
 };
 pub use road::{FrictionPatch, Road};

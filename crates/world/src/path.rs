@@ -182,15 +182,49 @@ impl SmoothDlc {
         peak_abs(|x| graph_curvature(self.y_derivs(x)), x0, x1, 4000) * u_mps * u_mps
     }
 
-    /// y(x) \[m\] alone (the first value of `y_derivs`).
+    /// y(x) \[m\] alone: the first value of `y_derivs`, to the bit.
     fn y_at(&self, x: f64) -> f64 {
-        let a = self.shape_per_m();
-        let (c1, c2) = self.centres_m();
-        0.5 * self.lateral_offset_m * ((a * (x - c1)).tanh() - (a * (x - c2)).tanh())
+        match self.one_exp_form() {
+            Some(f) => f.y(x),
+            None => self.y_derivs_tanh(x).0,
+        }
     }
 
     /// y, dy/dx, d²y/dx² at world x.
     fn y_derivs(&self, x: f64) -> (f64, f64, f64) {
+        self.y_derivs_with(self.one_exp_form().as_ref(), x)
+    }
+
+    /// `y_derivs` with the constants of [`SmoothDlc::one_exp_form`] already worked out.
+    fn y_derivs_with(&self, form: Option<&OneExpDlc>, x: f64) -> (f64, f64, f64) {
+        match form {
+            Some(f) => f.derivs(x),
+            None => self.y_derivs_tanh(x),
+        }
+    }
+
+    /// The constants of [`OneExpDlc`]; `None` where its E = exp(−D) would underflow (a hold
+    /// hundreds of transition lengths long) or the path is degenerate.
+    fn one_exp_form(&self) -> Option<OneExpDlc> {
+        let a = self.shape_per_m();
+        let (c1, c2) = self.centres_m();
+        let d = a * (c2 - c1);
+        if !(d.is_finite() && d > 0.0 && d < 700.0 && a.is_finite()) {
+            return None;
+        }
+        let big_e = (-d).exp();
+        let h = 0.5 * self.lateral_offset_m;
+        Some(OneExpDlc {
+            a,
+            c_sum: c1 + c2,
+            big_e,
+            k: 2.0 * h * (1.0 - big_e * big_e),
+        })
+    }
+
+    /// y, y', y'' straight from the two tanh of the definition (the fallback of
+    /// [`SmoothDlc::one_exp_form`], and the reference its tests compare with).
+    fn y_derivs_tanh(&self, x: f64) -> (f64, f64, f64) {
         let a = self.shape_per_m();
         let (c1, c2) = self.centres_m();
         let h = 0.5 * self.lateral_offset_m;
@@ -201,6 +235,69 @@ impl SmoothDlc {
         let dd1 = -2.0 * a * t1 * d1;
         let dd2 = -2.0 * a * t2 * d2;
         (h * (t1 - t2), h * (d1 - d2), h * (dd1 - dd2))
+    }
+}
+
+/// The smooth double lane change y(x) = h [tanh A − tanh B], A = a (x − c1), B = a (x − c2),
+/// h = w/2, written with one exponential per point: tanh A − tanh B = sinh D / (cosh A cosh B)
+/// and 2 cosh A cosh B = cosh S + cosh D, with D = A − B = a (c2 − c1) > 0 (a constant) and
+/// S = A + B = a (2x − c1 − c2). With e = exp(−|S|), E = exp(−D), P = (e + E)(1 + e E) and
+/// σ = sign S:
+///
+/// ```text
+/// y   =  2 h (1 − E²) e / P
+/// y'  = −4 a h σ E (1 − E²)(1 − e²) e / P²
+/// y'' = −8 a² h (1 − E²) E e [(1 + e²) P − 2 E (1 − e²)²] / P³
+/// ```
+///
+/// The same path to within rounding (below 1e-14 of w: e carries the rounding of S, which is
+/// a few tens on a long course; the tests compare it with the tanh form), for one `exp` per
+/// point besides E where the tanh form takes two `tanh`.
+#[derive(Clone, Copy, Debug)]
+struct OneExpDlc {
+    /// a \[1/m\].
+    a: f64,
+    /// c1 + c2 \[m\].
+    c_sum: f64,
+    /// E = exp(−D) \[–\].
+    big_e: f64,
+    /// 2 h (1 − E²) \[m\].
+    k: f64,
+}
+
+impl OneExpDlc {
+    /// e, P and σ at world x.
+    #[inline(always)]
+    fn parts(&self, x: f64) -> (f64, f64, f64) {
+        let s = self.a * (2.0 * x - self.c_sum);
+        let e = (-s.abs()).exp();
+        let p = (e + self.big_e) * (1.0 + e * self.big_e);
+        (e, p, if s < 0.0 { -1.0 } else { 1.0 })
+    }
+
+    /// y at world x \[m\] (the first value of [`OneExpDlc::derivs`], to the bit).
+    #[inline(always)]
+    fn y(&self, x: f64) -> f64 {
+        let (e, p, _) = self.parts(x);
+        self.k * e / p
+    }
+
+    /// y, y', y'' at world x.
+    fn derivs(&self, x: f64) -> (f64, f64, f64) {
+        let (e, p, sigma) = self.parts(x);
+        let big_e = self.big_e;
+        let one_m_e2 = 1.0 - e * e;
+        let y = self.k * e / p;
+        // k = 2h(1 − E²): y' = −2 a σ E (1 − e²) y / P, y'' from the same y.
+        let d1 = -2.0 * self.a * sigma * big_e * one_m_e2 * y / p;
+        let d2 = -4.0
+            * self.a
+            * self.a
+            * big_e
+            * y
+            * ((1.0 + e * e) * p - 2.0 * big_e * one_m_e2 * one_m_e2)
+            / (p * p);
+        (y, d1, d2)
     }
 }
 
@@ -552,8 +649,45 @@ impl Path {
                     lateral_error_m: sign * (c.radius_m.abs() - d),
                 }
             }
-            Path::SmoothDlc(p) => project_graph(|x| p.y_derivs(x), x_m, y_m),
+            Path::SmoothDlc(p) => {
+                // The shape's constants once for the whole search (the same values
+                // `y_derivs` computes at every call).
+                let form = p.one_exp_form();
+                project_graph(|x| p.y_derivs_with(form.as_ref(), x), x_m, y_m)
+            }
             Path::Iso3888(p) => project_graph(|x| p.y_derivs(x), x_m, y_m),
+        }
+    }
+
+    /// A reader of many positions along the path ([`PathSampler::position_at`]), with what
+    /// every position needs worked out once: the same values as [`Path::position_at`], to
+    /// the bit, for a caller that reads the path at many stations in a row (the preview
+    /// driver, about 40 per decision).
+    pub fn sampler(&self) -> PathSampler<'_> {
+        PathSampler {
+            path: self,
+            dlc: match self {
+                Path::SmoothDlc(p) => p.one_exp_form(),
+                _ => None,
+            },
+        }
+    }
+}
+
+/// See [`Path::sampler`].
+#[derive(Clone, Copy, Debug)]
+pub struct PathSampler<'a> {
+    path: &'a Path,
+    dlc: Option<OneExpDlc>,
+}
+
+impl PathSampler<'_> {
+    /// [`Path::position_at`] of the path \[m\].
+    #[inline]
+    pub fn position_at(&self, station_m: f64) -> (f64, f64) {
+        match (self.path, &self.dlc) {
+            (Path::SmoothDlc(_), Some(f)) => (station_m, f.y(station_m)),
+            _ => self.path.position_at(station_m),
         }
     }
 }
@@ -755,6 +889,81 @@ mod tests {
         assert!(p.point_at(dlc().end_x_m() + 100.0).y_m.abs() < 1e-3);
         // 5 % point where the definition puts it (the return is still far away).
         assert!((p.point_at(50.0).y_m / 3.5 - 0.05).abs() < 1e-3);
+    }
+
+    /// The one-exponential form is the tanh definition to within rounding, for y, y' and
+    /// y'' over the whole course and far beyond, for the shipped lane change's shape and for
+    /// short and long transitions and holds, either direction.
+    #[test]
+    fn the_one_exponential_form_is_the_tanh_form() {
+        let shapes = [
+            dlc(),
+            SmoothDlc {
+                start_x_m: 100.0,
+                lateral_offset_m: 3.5,
+                transition_length_m: 46.3,
+                hold_length_m: 30.0,
+            },
+            SmoothDlc {
+                start_x_m: -20.0,
+                lateral_offset_m: -2.0,
+                transition_length_m: 5.0,
+                hold_length_m: 0.0,
+            },
+            SmoothDlc {
+                start_x_m: 0.0,
+                lateral_offset_m: 1.0,
+                transition_length_m: 200.0,
+                hold_length_m: 2000.0,
+            },
+        ];
+        for d in shapes {
+            let w = d.lateral_offset_m.abs();
+            let a = d.shape_per_m();
+            assert!(d.one_exp_form().is_some(), "{d:?}");
+            for k in 0..20_000 {
+                let x = d.start_x_m - 500.0 + 0.173 * k as f64;
+                let (y, d1, d2) = d.y_derivs(x);
+                let (ty, td1, td2) = d.y_derivs_tanh(x);
+                assert!((y - ty).abs() <= 1e-14 * w, "{d:?} y at {x}: {y} vs {ty}");
+                assert!(
+                    (d1 - td1).abs() <= 2e-14 * w * a,
+                    "{d:?} y' at {x}: {d1} vs {td1}"
+                );
+                assert!(
+                    (d2 - td2).abs() <= 4e-14 * w * a * a,
+                    "{d:?} y'' at {x}: {d2} vs {td2}"
+                );
+                assert_eq!(d.y_at(x).to_bits(), y.to_bits(), "y_at is y_derivs' y");
+            }
+        }
+        // A hold so long that E = exp(−D) would underflow falls back to the tanh form.
+        let long = SmoothDlc {
+            hold_length_m: 1e6,
+            ..dlc()
+        };
+        assert!(long.one_exp_form().is_none());
+        assert_eq!(long.y_derivs(10.0), long.y_derivs_tanh(10.0));
+    }
+
+    #[test]
+    fn the_sampler_reads_what_position_at_reads() {
+        let paths = [
+            Path::SmoothDlc(dlc()),
+            Path::Circle(Circle::from_origin(-40.0)),
+            Path::Iso3888(Iso3888Layout::standard(2.0, 10.0)),
+        ];
+        for p in paths {
+            let sampler = p.sampler();
+            for k in 0..400 {
+                let s = -20.0 + 0.7 * k as f64;
+                let (a, b) = (sampler.position_at(s), p.position_at(s));
+                assert_eq!(
+                    (a.0.to_bits(), a.1.to_bits()),
+                    (b.0.to_bits(), b.1.to_bits())
+                );
+            }
+        }
     }
 
     #[test]
