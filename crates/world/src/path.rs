@@ -203,13 +203,13 @@ impl SmoothDlc {
         }
     }
 
-    /// The constants of [`OneExpDlc`]; `None` where its E = exp(−D) would underflow (a hold
-    /// hundreds of transition lengths long) or the path is degenerate.
+    /// The constants of [`OneExpDlc`]; `None` for D ≥ [`MAX_ONE_EXP_D`] (a hold some 70
+    /// transition lengths long) or a degenerate path.
     fn one_exp_form(&self) -> Option<OneExpDlc> {
         let a = self.shape_per_m();
         let (c1, c2) = self.centres_m();
         let d = a * (c2 - c1);
-        if !(d.is_finite() && d > 0.0 && d < 700.0 && a.is_finite()) {
+        if !(d.is_finite() && d > 0.0 && d < MAX_ONE_EXP_D && a.is_finite()) {
             return None;
         }
         let big_e = (-d).exp();
@@ -238,6 +238,11 @@ impl SmoothDlc {
     }
 }
 
+/// Largest D = a (c2 − c1) the one-exponential form is used for \[–\]: its error grows as
+/// about D·ε·|w| (S carries the rounding of D near the transitions), 1e-14 of |w| at 200,
+/// and P² in y'' leaves the normal range past D ≈ 354. Longer holds take the tanh form.
+const MAX_ONE_EXP_D: f64 = 200.0;
+
 /// The smooth double lane change y(x) = h [tanh A − tanh B], A = a (x − c1), B = a (x − c2),
 /// h = w/2, written with one exponential per point: tanh A − tanh B = sinh D / (cosh A cosh B)
 /// and 2 cosh A cosh B = cosh S + cosh D, with D = A − B = a (c2 − c1) > 0 (a constant) and
@@ -250,9 +255,10 @@ impl SmoothDlc {
 /// y'' = −8 a² h (1 − E²) E e [(1 + e²) P − 2 E (1 − e²)²] / P³
 /// ```
 ///
-/// The same path to within rounding (below 1e-14 of w: e carries the rounding of S, which is
-/// a few tens on a long course; the tests compare it with the tanh form), for one `exp` per
-/// point besides E where the tanh form takes two `tanh`.
+/// The same path to within rounding (about D·ε·|w|, below 1e-14 of |w| up to
+/// [`MAX_ONE_EXP_D`]; the tests compare it with the tanh form), for one `exp` per point
+/// besides E where the tanh form takes two `tanh`, and without the tanh form's cancellation
+/// in the tails, where both tanh round to ±1.
 #[derive(Clone, Copy, Debug)]
 struct OneExpDlc {
     /// a \[1/m\].
@@ -916,6 +922,13 @@ mod tests {
                 transition_length_m: 200.0,
                 hold_length_m: 2000.0,
             },
+            // D = 195, just inside the form's limit.
+            SmoothDlc {
+                start_x_m: 0.0,
+                lateral_offset_m: 3.5,
+                transition_length_m: 5.0,
+                hold_length_m: 5.0 * 195.0 / (2.0 * TANH_95) - 5.0,
+            },
         ];
         for d in shapes {
             let w = d.lateral_offset_m.abs();
@@ -937,13 +950,25 @@ mod tests {
                 assert_eq!(d.y_at(x).to_bits(), y.to_bits(), "y_at is y_derivs' y");
             }
         }
-        // A hold so long that E = exp(−D) would underflow falls back to the tanh form.
-        let long = SmoothDlc {
-            hold_length_m: 1e6,
-            ..dlc()
-        };
-        assert!(long.one_exp_form().is_none());
-        assert_eq!(long.y_derivs(10.0), long.y_derivs_tanh(10.0));
+        // Holds long enough that D passes the limit take the tanh form, which stays finite
+        // where P² in y'' would leave the normal range (D past about 354).
+        for hold_length_m in [700.0, 1300.0, 1e6] {
+            let long = SmoothDlc {
+                transition_length_m: 5.0,
+                hold_length_m,
+                ..dlc()
+            };
+            assert!(long.one_exp_form().is_none(), "{long:?}");
+            for k in 0..2000 {
+                let x = 40.0 + 0.37 * k as f64;
+                let v = long.y_derivs(x);
+                assert_eq!(v, long.y_derivs_tanh(x));
+                assert!(
+                    v.0.is_finite() && v.1.is_finite() && v.2.is_finite(),
+                    "{x}: {v:?}"
+                );
+            }
+        }
     }
 
     #[test]
