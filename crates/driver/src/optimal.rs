@@ -128,7 +128,7 @@ use crate::driver::{
 };
 use crate::linalg::{dare_single_input, Mat, SparseRows};
 use multiaxle_core::LinearVehicle;
-use multiaxle_world::path::Path;
+use multiaxle_world::path::{Path, PathSampler};
 use std::sync::Arc;
 
 /// Spacing of the speed grid the gains are designed on \[m/s\].
@@ -613,7 +613,8 @@ pub struct OptimalPreviewDriver {
     params: SteeringParams,
     optimal: OptimalPreviewParams,
     vehicle: DesignVehicle,
-    path: Path,
+    /// The reference path, with its points' constants worked out once.
+    path: PathSampler,
     layout: Layout,
     /// Gains per grid speed k·[`SPEED_GRID_MPS`], designed on first use.
     gains: Vec<Option<Arc<PreviewGains>>>,
@@ -682,7 +683,7 @@ impl OptimalPreviewDriver {
             params,
             optimal,
             vehicle,
-            path,
+            path: path.sampler(),
             layout,
             gains: vec![None; nodes],
             cache: designs,
@@ -717,7 +718,7 @@ impl OptimalPreviewDriver {
 
     /// The reference path.
     pub fn path(&self) -> &Path {
-        &self.path
+        self.path.path()
     }
 
     /// The reaction delay actually modelled and applied \[s\]: τ_d rounded to whole design
@@ -767,12 +768,11 @@ impl OptimalPreviewDriver {
         self.x[3] = if rel.is_finite() { rel } else { 0.0 };
         // Graph paths are parametrised by world x: a length d along the tangent is d·cos θ_F
         // of station there (second order in the slope, but 3 % on the ISO course's ramps).
-        let step = u * self.optimal.sample_time_s * self.path.station_per_tangent_length(f);
+        let step = u * self.optimal.sample_time_s * self.path.path().station_per_tangent_length(f);
         let n = self.optimal.preview_samples();
-        let path = self.path.sampler();
         for (m, wj) in self.w.iter_mut().enumerate() {
             let j = (m * PREVIEW_KNOT_STRIDE).min(n);
-            let (qx, qy) = path.position_at(f.station_m + step * j as f64);
+            let (qx, qy) = self.path.position_at(f.station_m + step * j as f64);
             let (gx, gy) = (qx - f.x_m, qy - f.y_m);
             let dy = -gx * s + gy * c;
             *wj = if dy.is_finite() { dy } else { 0.0 };

@@ -133,33 +133,3 @@ fn step_n_axle_ua(bencher: divan::Bencher, n: usize) {
         divan::black_box(o.body.r_radps);
     });
 }
-
-/// `L` plants of the 8-axle vehicle (UA tires, friction and torque differing per plant)
-/// stepped together in batch lanes: one iteration is one step of all `L` (items = plant
-/// steps, so the throughput is plant steps per second). Compare with `step_8x8_tire`
-/// `heavy-ua`, the same plant stepped alone.
-#[divan::bench(consts = [1, 2, 4, 8])]
-fn lanes_8x8_ua<const L: usize>(bencher: divan::Bencher) {
-    let (plants, inputs): (Vec<Plant>, Vec<PlantInputs>) = (0..L)
-        .map(|i| {
-            let p = with_tire(examples::paper_8x8(), "heavy-ua");
-            let road = multiaxle_world::Road::Uniform {
-                mu: 0.4 + 0.07 * i as f64,
-            };
-            let mut plant = Plant::with_road(p, road).unwrap();
-            plant.set_forward_speed(60.0 / 3.6);
-            let mut input = PlantInputs::zeros(plant.wheel_count());
-            input.steer_rad = 0.05;
-            let torque = 1500.0 - 100.0 * i as f64;
-            input.wheel_torque_nm.iter_mut().for_each(|t| *t = torque);
-            while plant.time_s() < 1.0 {
-                plant.step(&input).unwrap();
-            }
-            (plant, input)
-        })
-        .unzip();
-    let mut lanes = multiaxle_plant::PlantLanes::<L>::new(plants).unwrap();
-    bencher
-        .counter(divan::counter::ItemsCount::new(L))
-        .bench_local(|| divan::black_box(lanes.step(divan::black_box(&inputs))));
-}

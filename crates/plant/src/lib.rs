@@ -189,8 +189,6 @@ mod plant;
 pub mod steering;
 
 pub mod examples;
-pub mod lanes;
-pub use lanes::{PlantLanes, TireGrouping};
 
 pub use motor::{MotorCondition, MotorFault};
 pub use params::{

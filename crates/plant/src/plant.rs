@@ -818,8 +818,7 @@ impl Plant {
 
     /// The part of [`Plant::step`] before the closing evaluation: the actuators, the implicit
     /// spin and slip, the body and suspension update and the state check. The state is then
-    /// at the end of the step but the outputs are not; [`Plant::step`] and the lanes
-    /// ([`crate::lanes`]) evaluate next.
+    /// at the end of the step but the outputs are not; [`Plant::step`] evaluates next.
     #[inline(always)]
     pub(crate) fn advance(&mut self, inputs: &PlantInputs) -> Result<(), PlantError> {
         if let Some(e) = &self.failed {
@@ -1181,81 +1180,12 @@ impl Plant {
     }
 
     /// Evaluates forces and accelerations at the current state (P2)–(P10) and fills the
-    /// outputs. Does not change the integrated state. In three parts, so that the lanes
-    /// ([`crate::lanes`]) can run the tire model of several plants together between them.
+    /// outputs. Does not change the integrated state. In three parts: kinematics and tire
+    /// inputs, the tire model, loads on the body.
     fn evaluate(&mut self) {
         let k = self.evaluate_kinematics();
         self.tire_pass();
         self.evaluate_loads(&k);
-    }
-
-    /// Whether the tire pass is the UA tire's on every wheel (the lanes' batch kernel).
-    pub(crate) fn ua_tires(&self) -> Option<&[UaTire]> {
-        match &self.tires {
-            TireSet::Ua(t) => Some(t),
-            _ => None,
-        }
-    }
-
-    /// The tire inputs, tan α' and UA load-law stiffnesses of wheel `j` of the last
-    /// [`Plant::evaluate_kinematics`] (for the lanes).
-    #[inline(always)]
-    pub(crate) fn tire_operands(&self, j: usize) -> (&TireInput, f64, (f64, f64, f64)) {
-        let sc = &self.scratch[j];
-        (&sc.tin, self.state.wheels[j].tan_alpha, sc.stiffnesses)
-    }
-
-    /// Stores wheel `j`'s tire evaluation (for the lanes, in place of the tire pass).
-    #[inline(always)]
-    pub(crate) fn set_tire_evaluation(&mut self, j: usize, e: TireEvaluation) {
-        self.scratch[j].tire = e;
-    }
-
-    /// The UA tire pass with the batch kernel ([`UaTire::forces_and_stiffness_batch`]) on
-    /// groups of `W` consecutive wheels of this plant (the rest of the wheels, if `W` does not
-    /// divide their number, one by one): bit for bit the results of the one-run tire pass.
-    /// Returns false (and does nothing) unless every wheel has a UA tire.
-    #[inline(always)]
-    pub(crate) fn ua_tire_pass_batch<const W: usize>(&mut self) -> bool {
-        let TireSet::Ua(t) = &self.tires else {
-            return false;
-        };
-        let (wheels, scratch) = (&self.state.wheels, &mut self.scratch);
-        for (tire, sc) in t.iter().zip(scratch.iter_mut()) {
-            sc.stiffnesses = tire.load_stiffnesses(sc.tin.fz_n);
-        }
-        let n = t.len().min(scratch.len()).min(wheels.len());
-        let full = n - n % W;
-        for c in (0..full).step_by(W) {
-            let out = {
-                let sc = &scratch[c..c + W];
-                UaTire::forces_and_stiffness_batch::<W>(
-                    core::array::from_fn(|k| &t[c + k]),
-                    core::array::from_fn(|k| &sc[k].tin),
-                    core::array::from_fn(|k| wheels[c + k].tan_alpha),
-                    core::array::from_fn(|k| sc[k].stiffnesses),
-                )
-            };
-            for (sc, e) in scratch[c..c + W].iter_mut().zip(out) {
-                sc.tire = e;
-            }
-        }
-        for j in full..n {
-            let sc = &mut scratch[j];
-            sc.tire = t[j].forces_and_stiffness_with(&sc.tin, wheels[j].tan_alpha, sc.stiffnesses);
-        }
-        true
-    }
-
-    /// The UA load laws of every wheel, the first half of the UA tire pass (for the lanes,
-    /// which then run the second half for several plants at once). Only for UA tires.
-    #[inline(always)]
-    pub(crate) fn ua_load_laws(&mut self) {
-        if let TireSet::Ua(t) = &self.tires {
-            for (tire, sc) in t.iter().zip(self.scratch.iter_mut()) {
-                sc.stiffnesses = tire.load_stiffnesses(sc.tin.fz_n);
-            }
-        }
     }
 
     /// The first part of the evaluation: body rotation and pass 1 per wheel, kinematics

@@ -44,7 +44,7 @@ pub mod ua;
 pub use curves::{sweep, sweep_grid, CurveGrid, CurvePoint, SweepKind, SweepRange};
 pub use fiala::FialaTire;
 pub use mf52::MagicFormula;
-pub use ua::{UaTire, UA_BATCH_WIDTH};
+pub use ua::UaTire;
 
 /// What a tire model needs at one instant \[SI\].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

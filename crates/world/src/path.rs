@@ -192,12 +192,7 @@ impl SmoothDlc {
 
     /// y, dy/dx, d²y/dx² at world x.
     fn y_derivs(&self, x: f64) -> (f64, f64, f64) {
-        self.y_derivs_with(self.one_exp_form().as_ref(), x)
-    }
-
-    /// `y_derivs` with the constants of [`SmoothDlc::one_exp_form`] already worked out.
-    fn y_derivs_with(&self, form: Option<&OneExpDlc>, x: f64) -> (f64, f64, f64) {
-        match form {
+        match self.one_exp_form() {
             Some(f) => f.derivs(x),
             None => self.y_derivs_tanh(x),
         }
@@ -655,23 +650,17 @@ impl Path {
                     lateral_error_m: sign * (c.radius_m.abs() - d),
                 }
             }
-            Path::SmoothDlc(p) => {
-                // The shape's constants once for the whole search (the same values
-                // `y_derivs` computes at every call).
-                let form = p.one_exp_form();
-                project_graph(|x| p.y_derivs_with(form.as_ref(), x), x_m, y_m)
-            }
+            Path::SmoothDlc(_) => self.sampler().project(x_m, y_m),
             Path::Iso3888(p) => project_graph(|x| p.y_derivs(x), x_m, y_m),
         }
     }
 
-    /// A reader of many positions along the path ([`PathSampler::position_at`]), with what
-    /// every position needs worked out once: the same values as [`Path::position_at`], to
-    /// the bit, for a caller that reads the path at many stations in a row (the preview
-    /// driver, about 40 per decision).
-    pub fn sampler(&self) -> PathSampler<'_> {
+    /// The path with what every point of it needs worked out once ([`PathSampler`]): for a
+    /// caller that reads it at many stations, such as the preview driver (about 40 points
+    /// and one projection per decision).
+    pub fn sampler(&self) -> PathSampler {
         PathSampler {
-            path: self,
+            path: *self,
             dlc: match self {
                 Path::SmoothDlc(p) => p.one_exp_form(),
                 _ => None,
@@ -680,20 +669,36 @@ impl Path {
     }
 }
 
-/// See [`Path::sampler`].
+/// A [`Path`] with the constants of its points worked out once ([`Path::sampler`]): its
+/// positions and projections are those of the path, to the bit.
 #[derive(Clone, Copy, Debug)]
-pub struct PathSampler<'a> {
-    path: &'a Path,
+pub struct PathSampler {
+    path: Path,
+    /// The one-exponential form's constants, for a smooth lane change that has one.
     dlc: Option<OneExpDlc>,
 }
 
-impl PathSampler<'_> {
-    /// [`Path::position_at`] of the path \[m\].
+impl PathSampler {
+    /// The path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// [`Path::position_at`] \[m\].
     #[inline]
     pub fn position_at(&self, station_m: f64) -> (f64, f64) {
-        match (self.path, &self.dlc) {
-            (Path::SmoothDlc(_), Some(f)) => (station_m, f.y(station_m)),
-            _ => self.path.position_at(station_m),
+        match &self.dlc {
+            Some(f) => (station_m, f.y(station_m)),
+            None => self.path.position_at(station_m),
+        }
+    }
+
+    /// [`Path::project`].
+    pub fn project(&self, x_m: f64, y_m: f64) -> Projection {
+        match (&self.path, &self.dlc) {
+            (Path::SmoothDlc(_), Some(f)) => project_graph(|x| f.derivs(x), x_m, y_m),
+            (Path::SmoothDlc(p), None) => project_graph(|x| p.y_derivs_tanh(x), x_m, y_m),
+            (path, _) => path.project(x_m, y_m),
         }
     }
 }
@@ -959,13 +964,20 @@ mod tests {
                 ..dlc()
             };
             assert!(long.one_exp_form().is_none(), "{long:?}");
+            // Bounds of the definition: |y| ≤ |w|, |y'| ≤ a|w|/2, |y''| ≤ a²|w|·4/(3√3)/2.
+            let (w, a) = (long.lateral_offset_m.abs(), long.shape_per_m());
+            let peak = TANH_PEAK_SECOND_DERIVATIVE * (1.0 + 1e-12);
             for k in 0..2000 {
                 let x = 40.0 + 0.37 * k as f64;
-                let v = long.y_derivs(x);
-                assert_eq!(v, long.y_derivs_tanh(x));
+                let (y, d1, d2) = long.y_derivs(x);
+                assert!(y.is_finite() && y.abs() <= w, "{x}: {y}");
                 assert!(
-                    v.0.is_finite() && v.1.is_finite() && v.2.is_finite(),
-                    "{x}: {v:?}"
+                    d1.is_finite() && d1.abs() <= 0.5 * a * w * (1.0 + 1e-12),
+                    "{x}: {d1}"
+                );
+                assert!(
+                    d2.is_finite() && d2.abs() <= 0.5 * a * a * w * peak,
+                    "{x}: {d2}"
                 );
             }
         }
