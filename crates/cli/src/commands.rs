@@ -266,13 +266,19 @@ fn simulate_one(
     let recorder = CsvWhileRunning::new(job.staged.create("timeseries.csv")?);
     let r = run_recorded(job.sc, job.v, job.params, kind, job.options, recorder, tick)?;
     bar.finish_and_clear();
-    let (timeseries, csv) = r.timeseries.finish();
+    let RunResult {
+        summary,
+        timeseries,
+        wear,
+        metric_samples,
+    } = r;
+    let (timeseries, csv) = timeseries.finish();
     written.push(job.staged.finish(csv?)?);
     let r = RunResult {
-        summary: r.summary,
+        summary,
         timeseries,
-        wear: r.wear,
-        metric_samples: r.metric_samples,
+        wear,
+        metric_samples,
     };
     // The wear table is written on a second thread while this one draws the plots; each
     // file's sync starts as it is written. The order of the list is fixed.
@@ -310,12 +316,14 @@ const CSV_WRITE_BYTES: usize = 256 << 10;
 /// formatter over the same rows in the same order).
 struct CsvWhileRunning {
     series: multiaxle_sim::run::TimeSeries,
-    chunk: Vec<Vec<f64>>,
-    rows: Option<std::sync::mpsc::Sender<Vec<Vec<f64>>>>,
-    /// The file while no thread has it: before the run, or if none could be started.
+    /// The rows not yet handed over, one after another (one allocation per hand-over).
+    chunk: Vec<f64>,
+    rows: Option<std::sync::mpsc::Sender<Vec<f64>>>,
+    /// The file until the thread takes it.
     file: Option<multiaxle_output::StagedFile>,
-    /// The thread, which hands back nothing if it never got the file.
-    writer: Option<std::thread::JoinHandle<Option<CsvWritten>>>,
+    writer: Option<std::thread::JoinHandle<CsvWritten>>,
+    /// Why the thread could not be started, if it could not.
+    not_started: Option<std::io::Error>,
     /// Where the file will be, for an error message.
     path: PathBuf,
 }
@@ -333,6 +341,7 @@ impl CsvWhileRunning {
             path: file.final_path().to_path_buf(),
             file: Some(file),
             writer: None,
+            not_started: None,
         }
     }
 
@@ -341,22 +350,17 @@ impl CsvWhileRunning {
         if let Some(tx) = self.rows.take() {
             let _ = tx.send(std::mem::take(&mut self.chunk));
         }
-        let lost = |message: &str| multiaxle_output::OutputError::Content {
+        let error = |message: String| multiaxle_output::OutputError::Content {
             path: self.path.clone(),
-            message: message.into(),
+            message,
         };
-        let from_thread = match self.writer.take().map(|w| w.join()) {
-            Some(Ok(written)) => written,
-            Some(Err(_)) => Some(Err(lost("the time-series writer panicked"))),
-            None => None,
-        };
-        let file = match (from_thread, self.file.take()) {
-            (Some(written), _) => written,
-            (None, Some(mut file)) => {
-                let text = multiaxle_report::run_outputs::timeseries_csv(&self.series);
-                file.append(text.as_bytes()).map(|()| file)
-            }
-            (None, None) => Err(lost("the time-series writer lost its file")),
+        let file = match (self.writer.take(), self.not_started.take()) {
+            (Some(writer), _) => writer
+                .join()
+                .unwrap_or_else(|_| Err(error("the time-series writer panicked".into()))),
+            (None, Some(e)) => Err(error(format!("cannot start the time-series writer: {e}"))),
+            // `begin` was never called: no run, no rows.
+            (None, None) => Err(error("no run was recorded".into())),
         };
         (std::mem::take(&mut self.series), file)
     }
@@ -366,11 +370,11 @@ impl CsvWhileRunning {
 fn write_csv_rows(
     mut file: multiaxle_output::StagedFile,
     columns: &[String],
-    rows: std::sync::mpsc::Receiver<Vec<Vec<f64>>>,
+    rows: std::sync::mpsc::Receiver<Vec<f64>>,
 ) -> CsvWritten {
     let mut csv = multiaxle_report::run_outputs::TimeSeriesCsv::new(columns, 0);
     for chunk in rows {
-        for row in &chunk {
+        for row in chunk.chunks_exact(columns.len().max(1)) {
             csv.push_row(row);
         }
         if csv.text().len() >= CSV_WRITE_BYTES {
@@ -400,37 +404,29 @@ impl multiaxle_sim::record::Recorder for CsvWhileRunning {
         let Some(file) = self.file.take() else {
             return;
         };
-        let (tx, rx) = std::sync::mpsc::channel::<Vec<Vec<f64>>>();
+        let (tx, rx) = std::sync::mpsc::channel::<Vec<f64>>();
         let columns = self.series.columns.clone();
-        // The file follows once the thread runs, so that it stays here if none can be
-        // started (the text is then formatted after the run, from the series).
-        let (give, take) = std::sync::mpsc::sync_channel::<multiaxle_output::StagedFile>(1);
         let worker = std::thread::Builder::new()
             .name("timeseries-csv".into())
-            .spawn(move || {
-                let file = take.recv().ok()?;
-                Some(write_csv_rows(file, &columns, rx))
-            });
-        let Ok(worker) = worker else {
-            self.file = Some(file);
-            return;
-        };
-        match give.send(file) {
-            Ok(()) => {
+            .spawn(move || write_csv_rows(file, &columns, rx));
+        match worker {
+            Ok(worker) => {
                 self.rows = Some(tx);
                 self.writer = Some(worker);
-                self.chunk = Vec::with_capacity(CSV_CHUNK_ROWS);
+                self.chunk = Vec::with_capacity(CSV_CHUNK_ROWS * self.series.columns.len());
             }
-            Err(std::sync::mpsc::SendError(file)) => self.file = Some(file),
+            // The file goes with the closure: the commit refuses the folder anyway.
+            Err(e) => self.not_started = Some(e),
         }
     }
 
     fn record(&mut self, signals: &multiaxle_sim::signals::Signals) {
         self.series.record(signals);
         if let (Some(tx), Some(row)) = (&self.rows, self.series.rows.last()) {
-            self.chunk.push(row.clone());
-            if self.chunk.len() == CSV_CHUNK_ROWS {
-                let chunk = std::mem::replace(&mut self.chunk, Vec::with_capacity(CSV_CHUNK_ROWS));
+            self.chunk.extend_from_slice(row);
+            if self.chunk.len() >= CSV_CHUNK_ROWS * row.len().max(1) {
+                let capacity = self.chunk.capacity();
+                let chunk = std::mem::replace(&mut self.chunk, Vec::with_capacity(capacity));
                 if tx.send(chunk).is_err() {
                     // The thread has stopped (a write failed, or it panicked): the join at
                     // the end says why.
@@ -1098,26 +1094,5 @@ mod tests {
         );
         assert_eq!(text, multiaxle_report::run_outputs::timeseries_csv(&series));
         assert_eq!(text.lines().count(), 1 + series.rows.len());
-    }
-
-    /// Without a thread (none could be started) the file gets the same text, formatted
-    /// from the series after the run.
-    #[test]
-    fn without_a_thread_the_csv_is_written_from_the_series() {
-        let root = std::env::temp_dir().join(format!("multiaxle-csv-late-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&root);
-        let staged = multiaxle_output::StagedDir::new(&root.join("out"), "summary.json").unwrap();
-        let mut recorder = CsvWhileRunning::new(staged.create("timeseries.csv").unwrap());
-        recorder.series.columns = vec!["t_s".into(), "yaw_rate_radps".into()];
-        recorder.series.rows = (0..500)
-            .map(|i| vec![f64::from(i) * 0.01, (f64::from(i) * 0.1).sin() * 1e-3])
-            .collect();
-        let (series, file) = recorder.finish();
-        let path = staged.finish(file.unwrap()).unwrap();
-        staged.commit().unwrap();
-        let text = std::fs::read_to_string(&path).unwrap();
-        let _ = std::fs::remove_dir_all(&root);
-        assert_eq!(series.rows.len(), 500);
-        assert_eq!(text, multiaxle_report::run_outputs::timeseries_csv(&series));
     }
 }

@@ -106,6 +106,19 @@ mod tests {
         }
         let e = Spelled(std::io::Error::other("no such file"));
         assert_eq!(report(&e), "error: plan.toml: no such file");
+        // A short cause that only occurs inside the line (not at its end) is still shown.
+        let e = Spelled(std::io::Error::other("plan"));
+        let shown = report(&e);
+        assert_eq!(
+            shown, "error: plan.toml: plan",
+            "the cause ends the line: not repeated"
+        );
+        let e = super::context("plan.toml: cannot read", std::io::Error::other("plan"));
+        assert_eq!(
+            report(&*e),
+            "error: plan.toml: cannot read\ncaused by: plan",
+            "a cause inside the line, not at its end, is shown"
+        );
     }
 
     #[test]

@@ -249,7 +249,25 @@ fn simulate_replaces_an_earlier_output_whole_with_exactly_the_files_it_lists() {
         v.sort();
         v
     };
-    for controller in ["edrive", "both"] {
+    let one = [
+        "fig11.svg",
+        "scenario.toml",
+        "summary.json",
+        "timeseries.csv",
+        "wear.csv",
+        "wear_outer.svg",
+    ];
+    let both = [
+        "fig11.svg",
+        "scenario.toml",
+        "summary.json",
+        "timeseries_edrive.csv",
+        "timeseries_mdrive.csv",
+        "wear_edrive.csv",
+        "wear_mdrive.csv",
+        "wear_outer.svg",
+    ];
+    for (controller, expected) in [("edrive", &one[..]), ("both", &both[..])] {
         // An earlier output (it has the marker file) with a file this run does not write.
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("summary.json"), "{}").unwrap();
@@ -277,7 +295,7 @@ fn simulate_replaces_an_earlier_output_whole_with_exactly_the_files_it_lists() {
             })
             .collect();
         listed.sort();
-        assert!(listed.len() >= 6, "{controller}: {stdout}");
+        assert_eq!(listed, expected, "{controller}: {stdout}");
         assert_eq!(
             names(&dir),
             listed,

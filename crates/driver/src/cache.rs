@@ -10,7 +10,7 @@
 //! - **What is cached:** the [`PreviewGains`] of one design, i.e. the result of
 //!   [`design_gains`]`(vehicle, params, optimal, u)`. Failed designs are not kept (a
 //!   speed that cannot be designed is designed, and fails, again).
-//! - **The key** ([`DesignKey`]): the exact bits of every input of the design: the design
+//! - **The key** (`DesignKey`): the exact bits of every input of the design: the design
 //!   vehicle (mass, yaw inertia, each axle's position, cornering stiffness and steering
 //!   ratio, the reference axle, the actuator lag, the yaw feed-forward table), every field of
 //!   the [`SteeringParams`] and of the [`OptimalPreviewParams`], and the design speed. Two
@@ -42,11 +42,11 @@ pub const DEFAULT_CAPACITY: usize = 1024;
 
 /// The exact bits of the inputs of one gain design (module docs, "The key").
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
-pub struct DesignKey(Vec<u64>);
+struct DesignKey(Vec<u64>);
 
 impl DesignKey {
     /// The key of [`design_gains`]`(vehicle, params, optimal, u_mps)`.
-    pub fn new(
+    fn new(
         vehicle: &DesignVehicle,
         params: &SteeringParams,
         optimal: &OptimalPreviewParams,

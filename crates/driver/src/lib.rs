@@ -24,7 +24,7 @@ mod linalg;
 pub mod optimal;
 pub mod table;
 
-pub use cache::{DesignCache, DesignKey};
+pub use cache::DesignCache;
 pub use driver::{
     Driver, DriverError, DriverInputs, DriverOutput, HoldRule, PreviewDriver, SpeedController,
     SpeedMode, SpeedOutput, SpeedParams, SteerProgram, Steering, SteeringOutput, SteeringParams,

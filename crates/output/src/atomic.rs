@@ -61,7 +61,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 /// [`StagedDir::commit`] renames that into place, replacing the previous folder. A process
 /// killed at any moment thus leaves either the previous complete folder or the new complete
 /// one, never a mix; what it leaves behind is a hidden staging (or `.NAME.old-PID`) folder
-/// that the next [`StagedDir::new`] for the same target clears ([`recover_stale`]). Killed in
+/// that the next [`StagedDir::new`] for the same target clears. Killed in
 /// the instant between the commit's two renames, it leaves no target and the previous folder
 /// under its hidden old name, until that next `new` moves it back. Dropping an uncommitted
 /// `StagedDir` (an error on the way) removes its staging folder.
@@ -93,7 +93,7 @@ type PendingSync = std::thread::JoinHandle<std::io::Result<()>>;
 
 impl StagedDir {
     /// Prepares a staging folder for `target`, first clearing what killed processes left
-    /// beside it (see [`recover_stale`]), then checking that an existing `target` may be
+    /// beside it (see `recover_stale`), then checking that an existing `target` may be
     /// replaced at the commit: only if it is empty or holds `marker` (a file every complete
     /// output has, e.g. `summary.json`); a folder of other files is refused, never deleted.
     /// One `StagedDir` per target and process at a time: a second one for the same target
@@ -359,7 +359,7 @@ impl StagedDir {
 /// place (if several commits were killed so, the one renamed last, by its change time).
 /// Everything else stale is removed. An old folder without its staging partner is never
 /// restored: it may be one whose removal was cut short, or an output the user deleted.
-pub fn recover_stale(target: &Path, parent: &Path, name: &str) -> std::io::Result<()> {
+pub(crate) fn recover_stale(target: &Path, parent: &Path, name: &str) -> std::io::Result<()> {
     let mut staging_pids = Vec::new();
     let mut old = Vec::new();
     for entry in std::fs::read_dir(parent)?.flatten() {

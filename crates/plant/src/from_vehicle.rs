@@ -132,14 +132,21 @@ pub fn default_step_s(vehicle: &Vehicle) -> f64 {
     let rate = vehicle.fastest_mode().rate_per_s;
     // The runner refuses a plant step that does not divide the controller period; a vehicle
     // file that ran at 2 ms must not be refused because of the coarse default.
-    let periods = vehicle.spec.controller.sample_time_s / COARSE_STEP_S;
-    let divides = periods >= 1.0 && (periods - periods.round()).abs() <= 1e-9 * periods;
+    let divides = step_divides(COARSE_STEP_S, vehicle.spec.controller.sample_time_s);
     if rate * COARSE_STEP_S <= COARSE_MAX_RATE_TIMES_STEP && lag_s >= 2.0 * COARSE_STEP_S && divides
     {
         COARSE_STEP_S
     } else {
         IntegrationParams::default().step_s
     }
+}
+
+/// Whether `period_s` is a whole number (≥ 1) of plant steps of `step_s`, to 1e-9 of the
+/// period: the rule the closed-loop runner applies to the controller's and the driver's
+/// periods.
+pub fn step_divides(step_s: f64, period_s: f64) -> bool {
+    let every = ((period_s / step_s).round() as usize).max(1);
+    (every as f64 * step_s - period_s).abs() <= 1e-9 * period_s
 }
 
 #[cfg(test)]

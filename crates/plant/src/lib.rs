@@ -181,7 +181,7 @@
 #![warn(missing_docs)]
 
 mod from_vehicle;
-pub use from_vehicle::{default_step_s, COARSE_MAX_RATE_TIMES_STEP, COARSE_STEP_S};
+pub use from_vehicle::{default_step_s, step_divides, COARSE_MAX_RATE_TIMES_STEP, COARSE_STEP_S};
 mod math;
 pub mod motor;
 mod params;

@@ -54,7 +54,7 @@ impl std::fmt::Debug for TimeSeriesCsv {
 
 /// Most bytes [`TimeSeriesCsv::new`] reserves up front \[B\] (a 14 s lane change of the
 /// 8-axle vehicle at the 10 ms output period is about 4 MB).
-pub const MAX_RESERVED_CSV_BYTES: usize = 32 << 20;
+const MAX_RESERVED_CSV_BYTES: usize = 32 << 20;
 
 impl TimeSeriesCsv {
     /// Starts the text with the header line of `columns`, with room for about `rows` rows.
@@ -321,7 +321,7 @@ pub fn write_run_files(
 }
 
 /// The file names and texts of the plots of one or more runs: `fig11.svg` and
-/// `wear_outer.svg`, as [`write_run_plots`] writes them. A plot that cannot be drawn is an
+/// `wear_outer.svg`. A plot that cannot be drawn is an
 /// error naming its file in `dir`.
 pub fn run_plots(
     dir: &Path,
@@ -346,21 +346,6 @@ pub fn run_plots(
     )
     .map_err(content(bars))?;
     Ok([(fig.into(), fig_svg), (bars.into(), bars_svg)])
-}
-
-/// Writes the plots of one or more runs: `fig11.svg` and `wear_outer.svg`.
-pub fn write_run_plots(
-    dir: &Path,
-    runs: &[(&str, &RunResult)],
-    scenario: &Scenario,
-) -> Result<Vec<PathBuf>, OutputError> {
-    let mut written = Vec::new();
-    for (name, text) in run_plots(dir, runs, scenario)? {
-        let path = dir.join(name);
-        write_atomic(&path, text.as_bytes())?;
-        written.push(path);
-    }
-    Ok(written)
 }
 
 #[cfg(test)]

@@ -238,8 +238,9 @@ impl<R: Recorder> Simulation<R> {
             },
             metrics: {
                 let mut m = MetricSamples::default();
-                // Reserved up to the time series' row limit only: a 600 s run at a 0.1 ms
-                // period would otherwise reserve ~0.6 GB before its first step.
+                // Reserved up to the time series' row limit only (a hint, not a bound): a
+                // 600 s run at a 0.1 ms period would otherwise reserve ~0.6 GB before its
+                // first step; such a run still grows its samples to that size as it goes.
                 let periods = rates.steps / rates.controller;
                 m.begin(
                     n_wheels,
@@ -798,11 +799,11 @@ fn plant_params(vehicle: &Vehicle, options: &RunOptions) -> Result<PlantParams, 
 fn rates(scenario: &Scenario, params: &ControllerParams, dt: f64) -> Result<Rates, RunError> {
     let controller = ((params.sample_time_s / dt).round() as usize).max(1);
     let driver = ((DRIVER_SAMPLE_S / dt).round() as usize).max(1);
-    for (what, period, every) in [
-        ("controller sample time", params.sample_time_s, controller),
-        ("driver sample time", DRIVER_SAMPLE_S, driver),
+    for (what, period) in [
+        ("controller sample time", params.sample_time_s),
+        ("driver sample time", DRIVER_SAMPLE_S),
     ] {
-        if (every as f64 * dt - period).abs() > 1e-9 * period {
+        if !multiaxle_plant::step_divides(dt, period) {
             return Err(PlantStepError::NotADivisor {
                 step_s: dt,
                 what,

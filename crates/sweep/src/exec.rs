@@ -6,10 +6,10 @@ use std::sync::Arc;
 
 use multiaxle_control::fuzzy::{FuzzyConfig, FuzzyVariable, Membership, MAX_SETS};
 use multiaxle_control::ControllerParams;
-use multiaxle_driver::DesignCache;
 use multiaxle_scenario::Scenario;
 use multiaxle_sim::assemble::{controller_params, DriveVariant};
 use multiaxle_sim::run::{run_recorded, ControllerKind, FailureKind, Outcome, RunOptions, Summary};
+use multiaxle_sim::DesignCache;
 use multiaxle_vehicle::Vehicle;
 
 use crate::plan::{show, Param, Plan, Target};

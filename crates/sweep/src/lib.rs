@@ -190,7 +190,7 @@ pub fn manifest(plan: &Plan) -> Manifest {
 /// The rows of runs `ids` of `plan`, computed in parallel on the current rayon pool, in the
 /// order of `ids`; nothing is written (for benchmarks and checks).
 pub fn rows(plan: &Plan, ids: &[usize]) -> Vec<String> {
-    let designs = std::sync::Arc::new(multiaxle_driver::DesignCache::default());
+    let designs = std::sync::Arc::new(multiaxle_sim::DesignCache::default());
     ids.par_iter()
         .map(|&id| exec::execute_cached(plan, id, &designs))
         .collect()

@@ -14,7 +14,7 @@ use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError};
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
-use multiaxle_driver::DesignCache;
+use multiaxle_sim::DesignCache;
 
 use crate::plan::Plan;
 use crate::{exec, SweepError};

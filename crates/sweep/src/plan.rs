@@ -470,6 +470,9 @@ impl Plan {
                 try_build(&a).map_err(|m| {
                     let field = if g.listed {
                         format!("grid[{i}].values[{j}]")
+                    } else if g.param.target == Target::Faults {
+                        // A `faults` axis that is not listed was written as `combinations`.
+                        format!("grid[{i}].combinations")
                     } else {
                         format!("grid[{i}]")
                     };
