@@ -187,11 +187,35 @@ fn write_staged(
         .collect()
 }
 
-/// The value of a scoped thread, its panic passed on.
-fn joined<T>(handle: std::thread::ScopedJoinHandle<'_, T>) -> T {
-    handle
-        .join()
-        .unwrap_or_else(|p| std::panic::resume_unwind(p))
+/// Work started beside the calling thread by [`beside`]: on a thread of the scope, or
+/// already done.
+enum Beside<'scope, T> {
+    Thread(std::thread::ScopedJoinHandle<'scope, T>),
+    Done(T),
+}
+
+/// Starts `work` on a thread of scope `s`, or does it here if no thread can be started (the
+/// files are the same either way, only later).
+fn beside<'scope, T: Send + 'scope>(
+    s: &'scope std::thread::Scope<'scope, '_>,
+    work: &'scope (impl Fn() -> T + Sync),
+) -> Beside<'scope, T> {
+    match std::thread::Builder::new().spawn_scoped(s, work) {
+        Ok(handle) => Beside::Thread(handle),
+        Err(_) => Beside::Done(work()),
+    }
+}
+
+impl<T> Beside<'_, T> {
+    /// The work's value, a panic of its thread passed on.
+    fn join(self) -> T {
+        match self {
+            Beside::Thread(handle) => handle
+                .join()
+                .unwrap_or_else(|p| std::panic::resume_unwind(p)),
+            Beside::Done(value) => value,
+        }
+    }
 }
 
 /// A run's early stop: its kind and the line `simulate` prints for it.
@@ -212,13 +236,15 @@ fn simulate_both(
     use multiaxle_report::run_outputs::{run_files, run_plots};
     // The two tables and the plots are formatted on three threads (the CSV text is most of
     // the work); each file's sync starts as it is written. The order of the list is fixed.
+    let e_tables = || write_staged(job.staged, run_files(&e, "edrive"));
+    let m_tables = || write_staged(job.staged, run_files(&m, "mdrive"));
     let (e_files, m_files, plots) = std::thread::scope(|s| {
-        let e_files = s.spawn(|| write_staged(job.staged, run_files(&e, "edrive")));
-        let m_files = s.spawn(|| write_staged(job.staged, run_files(&m, "mdrive")));
+        let e_files = beside(s, &e_tables);
+        let m_files = beside(s, &m_tables);
         let runs = [("E-drive", &e), ("M-drive", &m)];
         let plots =
             run_plots(job.staged.target(), &runs, job.sc).and_then(|p| write_staged(job.staged, p));
-        (joined(e_files), joined(m_files), plots)
+        (e_files.join(), m_files.join(), plots)
     });
     written.extend(e_files?);
     written.extend(m_files?);
@@ -261,9 +287,10 @@ fn simulate_one(
     written: &mut Vec<PathBuf>,
     failures: &mut Vec<Failure>,
 ) -> Result<serde_json::Value, crate::error::CliError> {
-    use multiaxle_report::run_outputs::{run_plots, wear_csv};
+    use multiaxle_report::run_outputs::{run_file_names, run_plots, wear_csv};
     use multiaxle_sim::run::{run_recorded, RunResult};
-    let recorder = CsvWhileRunning::new(job.staged.create("timeseries.csv")?);
+    let [series_name, wear_name] = run_file_names("");
+    let recorder = CsvWhileRunning::new(job.staged.create(series_name)?);
     let r = run_recorded(job.sc, job.v, job.params, kind, job.options, recorder, tick)?;
     bar.finish_and_clear();
     let RunResult {
@@ -272,8 +299,8 @@ fn simulate_one(
         wear,
         metric_samples,
     } = r;
+    // The last rows go to the CSV thread, which writes them while this one draws the plots.
     let (timeseries, csv) = timeseries.finish();
-    written.push(job.staged.finish(csv?)?);
     let r = RunResult {
         summary,
         timeseries,
@@ -282,12 +309,14 @@ fn simulate_one(
     };
     // The wear table is written on a second thread while this one draws the plots; each
     // file's sync starts as it is written. The order of the list is fixed.
+    let wear_table = || job.staged.write(&wear_name, wear_csv(&r.wear).as_bytes());
     let (wear, plots) = std::thread::scope(|s| {
-        let wear = s.spawn(|| job.staged.write("wear.csv", wear_csv(&r.wear).as_bytes()));
+        let wear = beside(s, &wear_table);
         let plots = run_plots(job.staged.target(), &[(kind.name(), &r)], job.sc)
             .and_then(|p| write_staged(job.staged, p));
-        (joined(wear), plots)
+        (wear.join(), plots)
     });
+    written.push(job.staged.finish(csv.join()?)?);
     written.push(wear?);
     written.extend(plots?);
     if let multiaxle_sim::run::Outcome::Failed {
@@ -345,24 +374,55 @@ impl CsvWhileRunning {
         }
     }
 
-    /// The series, and the file with the whole text written (not yet finished).
-    fn finish(mut self) -> (multiaxle_sim::run::TimeSeries, CsvWritten) {
+    /// The series, and the file's tail: the last rows are handed over, and the thread writes
+    /// them while the caller goes on ([`CsvTail::join`] waits for it).
+    fn finish(mut self) -> (multiaxle_sim::run::TimeSeries, CsvTail) {
         if let Some(tx) = self.rows.take() {
             let _ = tx.send(std::mem::take(&mut self.chunk));
         }
+        let tail = CsvTail {
+            writer: self.writer.take(),
+            not_started: self.not_started.take(),
+            path: std::mem::take(&mut self.path),
+        };
+        (std::mem::take(&mut self.series), tail)
+    }
+}
+
+/// The formatting thread of a finished [`CsvWhileRunning`], writing its last rows.
+struct CsvTail {
+    writer: Option<std::thread::JoinHandle<CsvWritten>>,
+    /// Why the thread could not be started, if it could not.
+    not_started: Option<std::io::Error>,
+    /// Where the file will be, for an error message.
+    path: PathBuf,
+}
+
+impl CsvTail {
+    /// The file with the whole text written (not yet finished), once the thread is done.
+    fn join(mut self) -> CsvWritten {
         let error = |message: String| multiaxle_output::OutputError::Content {
             path: self.path.clone(),
             message,
         };
-        let file = match (self.writer.take(), self.not_started.take()) {
+        match (self.writer.take(), self.not_started.take()) {
             (Some(writer), _) => writer
                 .join()
                 .unwrap_or_else(|_| Err(error("the time-series writer panicked".into()))),
             (None, Some(e)) => Err(error(format!("cannot start the time-series writer: {e}"))),
             // `begin` was never called: no run, no rows.
             (None, None) => Err(error("no run was recorded".into())),
-        };
-        (std::mem::take(&mut self.series), file)
+        }
+    }
+}
+
+/// A tail dropped before its `join` (an error on the way) stops its thread before the
+/// staging folder goes, so that nothing still writes into it.
+impl Drop for CsvTail {
+    fn drop(&mut self) {
+        if let Some(writer) = self.writer.take() {
+            let _ = writer.join();
+        }
     }
 }
 
@@ -629,9 +689,9 @@ pub fn tire_curves(args: &TireCurvesArgs) -> Result<(), crate::error::CliError> 
     let points = multiaxle_tire::sweep_grid(&model, &args.fz, &grid);
     // Written whole into a staging folder and renamed into place, as `simulate` does.
     let staged = multiaxle_output::StagedDir::new(&args.out, "tire_curves.csv")?;
-    let written =
-        multiaxle_report::tire_curves::write_curves(staged.path(), &points, &name, &friction)?;
-    let written: Vec<PathBuf> = written.iter().map(|p| staged.final_path(p)).collect();
+    let files =
+        multiaxle_report::tire_curves::curves_files(staged.target(), &points, &name, &friction)?;
+    let written = write_staged(&staged, files)?;
     staged.commit()?;
     for p in &written {
         println!("wrote {}", p.display());
@@ -1077,8 +1137,8 @@ mod tests {
             r.timeseries.writer.is_some(),
             "the text was written on its thread"
         );
-        let (series, file) = r.timeseries.finish();
-        let path = staged.finish(file.unwrap()).unwrap();
+        let (series, tail) = r.timeseries.finish();
+        let path = staged.finish(tail.join().unwrap()).unwrap();
         staged.commit().unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         let _ = std::fs::remove_dir_all(&root);

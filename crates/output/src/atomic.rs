@@ -91,6 +91,21 @@ pub struct StagedDir {
 /// A file's sync to the disk, running on its own thread.
 type PendingSync = std::thread::JoinHandle<std::io::Result<()>>;
 
+/// Starts `sync` on a thread of its own; `None` if no thread can be started (the caller
+/// then syncs in place, or leaves it to a later sync).
+fn start_sync(sync: impl FnOnce() -> std::io::Result<()> + Send + 'static) -> Option<PendingSync> {
+    std::thread::Builder::new()
+        .name("output-sync".into())
+        .spawn(sync)
+        .ok()
+}
+
+/// Waits for a sync [`start_sync`] started; a panic of its thread is an error.
+fn wait(sync: PendingSync) -> std::io::Result<()> {
+    sync.join()
+        .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked")))
+}
+
 impl StagedDir {
     /// Prepares a staging folder for `target`, first clearing what killed processes left
     /// beside it (see `recover_stale`), then checking that an existing `target` may be
@@ -244,16 +259,15 @@ impl StagedDir {
                 "not a file of this output folder (made by another one's `create`)",
             )));
         };
-        let handle = file.try_clone().and_then(|f| {
-            std::thread::Builder::new()
-                .name("output-sync".into())
-                .spawn(move || f.sync_all())
-        });
+        let handle = file
+            .try_clone()
+            .ok()
+            .and_then(|f| start_sync(move || f.sync_all()));
         // Without a thread the sync is done here (a failure leaves the file open, so that the
         // commit refuses it too).
         let last = match handle {
-            Ok(handle) => Some(handle),
-            Err(_) => {
+            Some(handle) => Some(handle),
+            None => {
                 file.sync_all().map_err(io)?;
                 None
             }
@@ -298,21 +312,14 @@ impl StagedDir {
         }
         // The staging folder's own entries sync alongside the files' data.
         let staging = self.staging.clone();
-        let folder_sync = std::thread::Builder::new()
-            .name("output-sync".into())
-            .spawn(move || sync_dir(&staging));
+        let folder_sync = start_sync(move || sync_dir(&staging));
         let pending = std::mem::take(&mut *self.syncs.lock().unwrap_or_else(|e| e.into_inner()));
         for (path, handle) in pending {
-            let done = handle
-                .join()
-                .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked")));
-            done.map_err(|source| OutputError::Io { path, source })?;
+            wait(handle).map_err(|source| OutputError::Io { path, source })?;
         }
         match folder_sync {
-            Ok(handle) => handle
-                .join()
-                .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked"))),
-            Err(_) => sync_dir(&self.staging),
+            Some(handle) => wait(handle),
+            None => sync_dir(&self.staging),
         }
         .map_err(io)?;
         let old = self.staging.with_file_name(format!(
@@ -480,18 +487,14 @@ impl StagedFile {
             return Ok(());
         }
         if let Some(done) = self.sync.take() {
-            let result = done
-                .join()
-                .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked")));
-            result.map_err(|source| self.error(source))?;
+            wait(done).map_err(|source| self.error(source))?;
         }
-        let handle = self.file.try_clone().and_then(|f| {
-            std::thread::Builder::new()
-                .name("output-sync".into())
-                .spawn(move || f.sync_data())
-        });
         // Without a thread, no early sync: the last one (at `finish`) covers everything.
-        self.sync = handle.ok();
+        self.sync = self
+            .file
+            .try_clone()
+            .ok()
+            .and_then(|f| start_sync(move || f.sync_data()));
         self.syncs_started += usize::from(self.sync.is_some());
         self.unsynced_bytes = 0;
         Ok(())

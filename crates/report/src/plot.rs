@@ -317,7 +317,7 @@ pub fn render_svg_with_legend(
 ) -> Result<String, String> {
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        let root = crate::svg::SvgString::new(&mut svg, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         draw(&root, chart, legend)?;
         root.present().map_err(|e| e.to_string())?;
@@ -334,7 +334,7 @@ pub fn render_panels_svg(
 ) -> Result<String, String> {
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        let root = crate::svg::SvgString::new(&mut svg, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let columns = columns.max(1);
         let rows = charts.len().div_ceil(columns).max(1);
@@ -366,7 +366,7 @@ pub struct BarChart {
 pub fn render_bars_svg(chart: &BarChart, width: u32, height: u32) -> Result<String, String> {
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        let root = crate::svg::SvgString::new(&mut svg, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let n = chart.categories.len().max(1);
         let top = chart

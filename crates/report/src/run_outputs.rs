@@ -1,7 +1,7 @@
 //! Files of a closed-loop run: `timeseries.csv`, `summary.json`, `wear.csv` and the plots in
 //! the form of the paper's Fig. 11 (a)–(e) and Figs. 12–13 (outer-tire wear per axle).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use multiaxle_analysis::wear::{outer_wheels, Turn};
 use multiaxle_analysis::{write_wear_csv, WearReport};
@@ -9,7 +9,7 @@ use multiaxle_scenario::{Maneuver, Scenario};
 use multiaxle_sim::run::{RunResult, TimeSeries};
 
 use crate::plot::{render_bars_svg, render_panels_svg, BarChart, Chart, Series};
-use multiaxle_output::{write_atomic, OutputError};
+use multiaxle_output::OutputError;
 
 /// The CSV text of a time series: shortest round-trip decimal of every value, so that a
 /// value read back is bit-identical to the one simulated.
@@ -288,36 +288,26 @@ pub fn wear_bars(runs: &[(&str, &RunResult)], title: &str) -> BarChart {
     }
 }
 
-/// The file names and texts of one run's tables, with `suffix` in the names (empty for a
-/// single run): the time series, then the wear, as [`write_run_files`] writes them.
-pub fn run_files(r: &RunResult, suffix: &str) -> [(String, String); 2] {
-    let name = |base: &str, ext: &str| {
+/// The file names of one run's tables, with `suffix` in the names (empty for a single
+/// run): the time series (`timeseries.csv`, `timeseries_SUFFIX.csv`), then the wear.
+pub fn run_file_names(suffix: &str) -> [String; 2] {
+    ["timeseries", "wear"].map(|base| {
         if suffix.is_empty() {
-            format!("{base}.{ext}")
+            format!("{base}.csv")
         } else {
-            format!("{base}_{suffix}.{ext}")
+            format!("{base}_{suffix}.csv")
         }
-    };
-    [
-        (name("timeseries", "csv"), timeseries_csv(&r.timeseries)),
-        (name("wear", "csv"), wear_csv(&r.wear)),
-    ]
+    })
 }
 
-/// Writes the files of one run into `dir`, with `suffix` in the time-series and wear file
-/// names (empty for a single run); returns the paths written.
-pub fn write_run_files(
-    dir: &Path,
-    r: &RunResult,
-    suffix: &str,
-) -> Result<Vec<PathBuf>, OutputError> {
-    let mut written = Vec::new();
-    for (name, text) in run_files(r, suffix) {
-        let path = dir.join(name);
-        write_atomic(&path, text.as_bytes())?;
-        written.push(path);
-    }
-    Ok(written)
+/// The file names and texts of one run's tables, named as [`run_file_names`] says: the time
+/// series, then the wear.
+pub fn run_files(r: &RunResult, suffix: &str) -> [(String, String); 2] {
+    let [series, wear] = run_file_names(suffix);
+    [
+        (series, timeseries_csv(&r.timeseries)),
+        (wear, wear_csv(&r.wear)),
+    ]
 }
 
 /// The file names and texts of the plots of one or more runs: `fig11.svg` and

@@ -1,12 +1,12 @@
 //! Tire characteristic curves: `tire_curves.csv` and the plots Fx–κ, Fy–α and the
 //! combined-slip force envelope, from [`multiaxle_tire::curves::sweep_grid`].
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use multiaxle_tire::curves::{CurvePoint, SweepKind};
 
 use crate::plot::{render_panels_svg, Chart, Series};
-use multiaxle_output::{write_atomic, OutputError};
+use multiaxle_output::OutputError;
 
 /// The CSV header of [`curves_csv`].
 pub const CURVES_HEADER: &str = "sweep,fz_n,kappa,alpha_rad,gamma_rad,mu,fx_n,fy_n,mz_nm";
@@ -107,22 +107,23 @@ pub fn curves_charts(points: &[CurvePoint], tire_name: &str, friction: &str) -> 
     ]
 }
 
-/// Writes `dir/tire_curves.csv` and `dir/tire_curves.svg`; returns the paths written.
-/// `friction` as for [`curves_charts`].
-pub fn write_curves(
+/// The file names and texts of the curves: `tire_curves.csv` and `tire_curves.svg`.
+/// `friction` as for [`curves_charts`]. A plot that cannot be drawn is an error naming its
+/// file in `dir` (the folder the files are for).
+pub fn curves_files(
     dir: &Path,
     points: &[CurvePoint],
     tire_name: &str,
     friction: &str,
-) -> Result<Vec<PathBuf>, OutputError> {
-    let csv = dir.join("tire_curves.csv");
-    write_atomic(&csv, curves_csv(points).as_bytes())?;
-    let svg = dir.join("tire_curves.svg");
+) -> Result<[(String, String); 2], OutputError> {
+    let svg = "tire_curves.svg";
     let text = render_panels_svg(&curves_charts(points, tire_name, friction), 1, 900, 1500)
         .map_err(|message| OutputError::Content {
-            path: svg.clone(),
+            path: dir.join(svg),
             message,
         })?;
-    write_atomic(&svg, text.as_bytes())?;
-    Ok(vec![csv, svg])
+    Ok([
+        ("tire_curves.csv".into(), curves_csv(points)),
+        (svg.into(), text),
+    ])
 }

@@ -10,7 +10,7 @@ mod common;
 use common::{chromium, chromium_available};
 
 use multiaxle_report::replay::{read_timeseries_csv, replay_html, ReplayRun};
-use multiaxle_report::run_outputs::{lane_half_width_m, write_run_files};
+use multiaxle_report::run_outputs::{lane_half_width_m, run_files};
 use multiaxle_scenario::Scenario;
 use multiaxle_sim::run::{
     run, run_both, ControllerKind, FailureKind, Outcome, RunOptions, RunResult, TimeSeries,
@@ -47,7 +47,12 @@ fn replay_of(name: &str, sc: Scenario, results: Vec<(&'static str, RunResult)>) 
     let v = Vehicle::builtin("paper-8x8").unwrap();
     let mut series = Vec::new();
     for (label, r) in &results {
-        let files = write_run_files(&dir, r, label).unwrap();
+        let mut files = Vec::new();
+        for (name, text) in run_files(r, label) {
+            let path = dir.join(name);
+            multiaxle_output::write_atomic(&path, text.as_bytes()).unwrap();
+            files.push(path);
+        }
         series.push(read_timeseries_csv(&files[0]).unwrap());
     }
     let stopped: Vec<Option<(f64, String)>> = results
