@@ -144,6 +144,42 @@ impl LinearVehicle {
         self.reference_axle
     }
 
+    /// Calls `bit` with the exact bits of every field, in a fixed order: the axle count and
+    /// the reference axle, mass, yaw inertia, then each axle's position, cornering stiffness
+    /// and steering ratio, front to rear. Two vehicles give the same sequence exactly when
+    /// every field is bit-equal (0.0 and −0.0 differ), and the count comes before the values
+    /// it counts, so no vehicle's sequence is a prefix of another's.
+    ///
+    /// This is what a key of results computed from the vehicle (a cache of designs) is built
+    /// from: the fields are private, and reading them through the getters would let a field
+    /// added later stay out of such a key unnoticed (one vehicle's result handed to
+    /// another). The whole-struct destructuring below fails to compile until a new field is
+    /// listed. The axle slots past the count are not listed: only [`Self::new`] writes them
+    /// (always the default) and nothing reads them.
+    pub fn for_each_bits(&self, mut bit: impl FnMut(u64)) {
+        let Self {
+            mass_kg,
+            yaw_inertia_kg_m2,
+            axles,
+            axle_count,
+            reference_axle,
+        } = self;
+        bit(*axle_count as u64);
+        bit(*reference_axle as u64);
+        bit(mass_kg.to_bits());
+        bit(yaw_inertia_kg_m2.to_bits());
+        for &LinearAxle {
+            x_m,
+            cornering_stiffness_n_per_rad,
+            steer_ratio,
+        } in &axles[..*axle_count]
+        {
+            bit(x_m.to_bits());
+            bit(cornering_stiffness_n_per_rad.to_bits());
+            bit(steer_ratio.to_bits());
+        }
+    }
+
     /// L_1k = x_1 − x_k: first axle to reference axle \[m\] (paper's L_15).
     pub fn wheelbase_to_reference_m(&self) -> f64 {
         self.axles[0].x_m - self.axles[self.reference_axle].x_m
@@ -346,6 +382,106 @@ mod tests {
             let g2 = v.g_ff2(u).unwrap();
             assert!((ss.sideslip_gain(g1) - v.ideal_sideslip_gain()).abs() < 1e-9);
             assert!((ss.yaw_gain(g2) - v.neutral_yaw_gain(u)).abs() < 1e-9 * v.neutral_yaw_gain(u));
+        }
+    }
+
+    /// The bits of `v` (at most 4 + 3 per axle) and their number.
+    fn bits(v: &LinearVehicle) -> ([u64; 4 + 3 * MAX_AXLES], usize) {
+        let (mut out, mut n) = ([0; 4 + 3 * MAX_AXLES], 0);
+        v.for_each_bits(|b| {
+            out[n] = b;
+            n += 1;
+        });
+        (out, n)
+    }
+
+    #[test]
+    fn a_change_of_any_single_field_changes_the_bits() {
+        let axle = |x_m, k, steer_ratio| LinearAxle {
+            x_m,
+            cornering_stiffness_n_per_rad: k,
+            steer_ratio,
+        };
+        let three = [
+            axle(2.0, 1e5, 1.0),
+            axle(0.5, 2e5, 0.5),
+            axle(-1.5, 3e5, 0.0),
+        ];
+        let base = LinearVehicle::new(1500.0, 2500.0, &three, 2).unwrap();
+        let same = LinearVehicle::new(1500.0, 2500.0, &three, 2).unwrap();
+        assert_eq!(bits(&base), bits(&same));
+        let (b, n) = bits(&base);
+        // Each variant is a whole struct literal (no `..`), so a field added to the struct
+        // fails to compile here until the test changes it too.
+        let LinearVehicle {
+            mass_kg,
+            yaw_inertia_kg_m2,
+            axles,
+            axle_count,
+            reference_axle,
+        } = base;
+        let next = |x: f64| f64::from_bits(x.to_bits() + 1);
+        let differs = |v: LinearVehicle, what: &str| {
+            let (c, m) = bits(&v);
+            assert_ne!(&c[..m], &b[..n], "{what}");
+        };
+        let vehicle =
+            |mass_kg, yaw_inertia_kg_m2, axles, axle_count, reference_axle| LinearVehicle {
+                mass_kg,
+                yaw_inertia_kg_m2,
+                axles,
+                axle_count,
+                reference_axle,
+            };
+        differs(
+            vehicle(
+                next(mass_kg),
+                yaw_inertia_kg_m2,
+                axles,
+                axle_count,
+                reference_axle,
+            ),
+            "mass",
+        );
+        differs(
+            vehicle(
+                mass_kg,
+                next(yaw_inertia_kg_m2),
+                axles,
+                axle_count,
+                reference_axle,
+            ),
+            "inertia",
+        );
+        // Two of the three axles (the third stays in its slot): only the count differs.
+        differs(
+            vehicle(mass_kg, yaw_inertia_kg_m2, axles, 2, 1),
+            "axle count and reference",
+        );
+        differs(
+            vehicle(mass_kg, yaw_inertia_kg_m2, axles, axle_count, 1),
+            "reference axle",
+        );
+        for i in 0..axle_count {
+            let LinearAxle {
+                x_m,
+                cornering_stiffness_n_per_rad: k,
+                steer_ratio,
+            } = axles[i];
+            // The rear axle's ratio is 0.0: −0.0 is one bit away (the sign).
+            let flip = |x: f64| if x == 0.0 { -x } else { next(x) };
+            for (changed, what) in [
+                (axle(next(x_m), k, steer_ratio), "position"),
+                (axle(x_m, next(k), steer_ratio), "stiffness"),
+                (axle(x_m, k, flip(steer_ratio)), "steering ratio"),
+            ] {
+                let mut a = axles;
+                a[i] = changed;
+                differs(
+                    vehicle(mass_kg, yaw_inertia_kg_m2, a, axle_count, reference_axle),
+                    what,
+                );
+            }
         }
     }
 

@@ -29,8 +29,6 @@
 use std::collections::{HashMap, VecDeque};
 use std::sync::{Arc, Mutex, MutexGuard};
 
-use multiaxle_core::LinearAxle;
-
 use crate::driver::{DriverError, SteeringParams};
 use crate::optimal::{
     design_gains, DesignVehicle, InternalModel, OptimalPreviewParams, PreviewGains,
@@ -52,31 +50,27 @@ impl DesignKey {
         optimal: &OptimalPreviewParams,
         u_mps: f64,
     ) -> Self {
-        // Destructured whole, here and below: a field added to any of these structs fails to
-        // compile until the key covers it (a key that missed an input would hand one
-        // vehicle's gains to another). The linear model's private fields are all behind its
-        // getters (mass, inertia, axles, reference axle).
+        // Destructured whole, here and below, and the linear model and the feed-forward
+        // table list their own private fields the same way (`for_each_bits`): a field added
+        // to any of these structs fails to compile until the key covers it (a key that
+        // missed an input would hand one vehicle's gains to another). Each count comes
+        // before what it counts, so no key is a prefix of another.
         let DesignVehicle {
-            linear: lin,
+            linear,
             actuator_lag_s,
             yaw_feedforward,
         } = vehicle;
-        let mut k = Vec::with_capacity(32 + 3 * lin.axles().len());
-        let mut f = |x: f64| k.push(x.to_bits());
-        f(u_mps);
-        f(lin.mass_kg());
-        f(lin.yaw_inertia_kg_m2());
-        for &LinearAxle {
-            x_m,
-            cornering_stiffness_n_per_rad,
-            steer_ratio,
-        } in lin.axles()
-        {
-            f(x_m);
-            f(cornering_stiffness_n_per_rad);
-            f(steer_ratio);
+        let mut k = Vec::with_capacity(32 + 3 * linear.axles().len());
+        k.push(u_mps.to_bits());
+        linear.for_each_bits(|b| k.push(b));
+        k.push(actuator_lag_s.to_bits());
+        match yaw_feedforward {
+            None => k.push(0),
+            Some(ff) => {
+                k.push(1);
+                ff.for_each_bits(|b| k.push(b));
+            }
         }
-        f(*actuator_lag_s);
         let SteeringParams {
             preview_time_s,
             min_preview_m,
@@ -88,6 +82,14 @@ impl DesignKey {
             max_road_wheel_rad,
             max_steering_wheel_rate_rad_s,
         } = *params;
+        let OptimalPreviewParams {
+            preview_time_s: optimal_preview_time_s,
+            sample_time_s,
+            accel_weight_s4_per_m2,
+            min_speed_mps,
+            hand_rate_weight_s2,
+            internal_model,
+        } = *optimal;
         for x in [
             preview_time_s,
             min_preview_m,
@@ -98,41 +100,18 @@ impl DesignKey {
             neuromuscular_lag_s,
             max_road_wheel_rad,
             max_steering_wheel_rate_rad_s,
-        ] {
-            f(x);
-        }
-        let OptimalPreviewParams {
-            preview_time_s,
-            sample_time_s,
-            accel_weight_s4_per_m2,
-            min_speed_mps,
-            hand_rate_weight_s2,
-            internal_model,
-        } = *optimal;
-        for x in [
-            preview_time_s,
+            optimal_preview_time_s,
             sample_time_s,
             accel_weight_s4_per_m2,
             min_speed_mps,
             hand_rate_weight_s2,
         ] {
-            f(x);
+            k.push(x.to_bits());
         }
-        // The counts and the enum after the floats (their number is fixed by the axles).
-        let model = match internal_model {
+        k.push(match internal_model {
             InternalModel::Vehicle => 0,
             InternalModel::Controlled => 1,
-        };
-        k.extend([lin.axles().len() as u64, lin.reference_axle() as u64, model]);
-        match yaw_feedforward {
-            None => k.push(0),
-            Some(ff) => {
-                let (max_speed_mps, gains) = ff.table();
-                k.push(1 + gains.len() as u64);
-                k.push(max_speed_mps.to_bits());
-                k.extend(gains.iter().map(|g| g.to_bits()));
-            }
-        }
+        });
         Self(k)
     }
 }
@@ -356,6 +335,76 @@ mod tests {
             bits(&other),
             bits(&design_gains(&v, &p, &o, next(20.0)).unwrap())
         );
+    }
+
+    #[test]
+    fn a_change_of_any_single_parameter_changes_the_key() {
+        let (p, o) = (SteeringParams::default(), OptimalPreviewParams::default());
+        let v = car(1500.0);
+        let base = DesignKey::new(&v, &p, &o, 20.0);
+        let next = |x: f64| f64::from_bits(x.to_bits() + 1);
+        // Whole struct literals (no `..`): a field added to either struct fails to compile
+        // here until the test changes it too. The vehicle's own fields are checked where
+        // they are private (`for_each_bits` of the linear model and of the table).
+        let SteeringParams {
+            preview_time_s,
+            min_preview_m,
+            wheelbase_m,
+            path_gain,
+            steering_ratio,
+            reaction_delay_s,
+            neuromuscular_lag_s,
+            max_road_wheel_rad,
+            max_steering_wheel_rate_rad_s,
+        } = p;
+        let steering = |i: usize| {
+            let x = |j: usize, x: f64| if i == j { next(x) } else { x };
+            SteeringParams {
+                preview_time_s: x(0, preview_time_s),
+                min_preview_m: x(1, min_preview_m),
+                wheelbase_m: x(2, wheelbase_m),
+                path_gain: x(3, path_gain),
+                steering_ratio: x(4, steering_ratio),
+                reaction_delay_s: x(5, reaction_delay_s),
+                neuromuscular_lag_s: x(6, neuromuscular_lag_s),
+                max_road_wheel_rad: x(7, max_road_wheel_rad),
+                max_steering_wheel_rate_rad_s: x(8, max_steering_wheel_rate_rad_s),
+            }
+        };
+        let OptimalPreviewParams {
+            preview_time_s,
+            sample_time_s,
+            accel_weight_s4_per_m2,
+            min_speed_mps,
+            hand_rate_weight_s2,
+            internal_model,
+        } = o;
+        assert_eq!(internal_model, InternalModel::Vehicle);
+        let optimal = |i: usize| {
+            let x = |j: usize, x: f64| if i == j { next(x) } else { x };
+            OptimalPreviewParams {
+                preview_time_s: x(0, preview_time_s),
+                sample_time_s: x(1, sample_time_s),
+                accel_weight_s4_per_m2: x(2, accel_weight_s4_per_m2),
+                min_speed_mps: x(3, min_speed_mps),
+                hand_rate_weight_s2: x(4, hand_rate_weight_s2),
+                internal_model: if i == 5 {
+                    InternalModel::Controlled
+                } else {
+                    internal_model
+                },
+            }
+        };
+        let mut keys = Vec::new();
+        for i in 0..9 {
+            keys.push(DesignKey::new(&v, &steering(i), &o, 20.0));
+        }
+        for i in 0..6 {
+            keys.push(DesignKey::new(&v, &p, &optimal(i), 20.0));
+        }
+        for (i, k) in keys.iter().enumerate() {
+            assert_ne!(*k, base, "parameter {i}");
+        }
     }
 
     #[test]

@@ -309,10 +309,27 @@ impl YawFeedForward {
         })
     }
 
-    /// The highest tabulated speed \[m/s\] and the gains \[N·m/rad\] (the key of a
-    /// cached design).
-    pub(crate) fn table(&self) -> (f64, &[f64]) {
-        (self.max_speed_mps, &self.gains[..self.len])
+    /// Calls `bit` with the exact bits of every field, in a fixed order: the number of
+    /// speeds, the highest speed, then the gains. Two tables give the same sequence exactly
+    /// when every field is bit-equal, and the count comes first, so no table's sequence is a
+    /// prefix of another's.
+    ///
+    /// A cached design's key is built from this (`DesignKey`): the fields are private, and
+    /// reading them through accessors would let a field added later stay out of the key
+    /// unnoticed (one vehicle's gains handed to another). The whole-struct destructuring
+    /// below fails to compile until a new field is listed. The gains past `len` are not
+    /// listed: only [`Self::sample`] writes them (always 0) and nothing reads them.
+    pub(crate) fn for_each_bits(&self, mut bit: impl FnMut(u64)) {
+        let Self {
+            max_speed_mps,
+            len,
+            gains,
+        } = self;
+        bit(*len as u64);
+        bit(max_speed_mps.to_bits());
+        for g in &gains[..*len] {
+            bit(g.to_bits());
+        }
     }
 
     /// G(u) \[N·m/rad\] at speed `u_mps` \[m/s\] (|u| used; held beyond the table).
@@ -953,6 +970,61 @@ mod tests {
             (dn - da) / v.actuator_lag_s,
             (c - dn) / tau_n,
         ]
+    }
+
+    fn feedforward_bits(ff: &YawFeedForward) -> Vec<u64> {
+        let mut out = Vec::new();
+        ff.for_each_bits(|b| out.push(b));
+        out
+    }
+
+    #[test]
+    fn a_change_of_any_single_feedforward_field_changes_its_bits() {
+        let base = YawFeedForward::sample(70.0, 8, |u| 1000.0 * u).unwrap();
+        let same = YawFeedForward::sample(70.0, 8, |u| 1000.0 * u).unwrap();
+        let b = feedforward_bits(&base);
+        assert_eq!(b, feedforward_bits(&same));
+        // Whole struct literals (no `..`): a field added to the struct fails to compile here
+        // until the test changes it too.
+        let YawFeedForward {
+            max_speed_mps,
+            len,
+            gains,
+        } = base;
+        let next = |x: f64| f64::from_bits(x.to_bits() + 1);
+        let mut variants = vec![
+            (
+                YawFeedForward {
+                    max_speed_mps: next(max_speed_mps),
+                    len,
+                    gains,
+                },
+                "highest speed".to_string(),
+            ),
+            // One speed fewer (the last gain stays in its slot): only the count differs.
+            (
+                YawFeedForward {
+                    max_speed_mps,
+                    len: len - 1,
+                    gains,
+                },
+                "count".to_string(),
+            ),
+        ];
+        for i in 0..len {
+            let mut g = gains;
+            // The gain at speed 0 is 0.0: −0.0 is one bit away (the sign).
+            g[i] = if g[i] == 0.0 { -g[i] } else { next(g[i]) };
+            let changed = YawFeedForward {
+                max_speed_mps,
+                len,
+                gains: g,
+            };
+            variants.push((changed, format!("gain {i}")));
+        }
+        for (v, what) in &variants {
+            assert_ne!(feedforward_bits(v), b, "{what}");
+        }
     }
 
     #[test]
