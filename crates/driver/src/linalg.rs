@@ -497,6 +497,133 @@ mod tests {
         }
     }
 
+    /// Uniform in [−1, 1) from a fixed seed (SplitMix64), so the matrices below are the same
+    /// on every run without a random-number dependency.
+    fn uniform(state: &mut u64) -> f64 {
+        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    /// `m` with its diagonal replaced by ±(Σ_{j≠i} |m_ij| + 1 + w_i), w_i ∈ [0, 2), signs
+    /// alternating: strictly diagonally dominant by rows with a margin of at least 1.
+    fn dominant(mut m: Mat, state: &mut u64) -> Mat {
+        for i in 0..m.rows {
+            let off: f64 = (0..m.cols)
+                .filter(|&j| j != i)
+                .map(|j| m[(i, j)].abs())
+                .sum();
+            let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+            m[(i, i)] = sign * (off + 2.0 + uniform(state));
+        }
+        m
+    }
+
+    /// The plain triple loop (independent of [`Mat::mul`]).
+    fn plain_product(a: &Mat, b: &Mat) -> Mat {
+        let mut c = Mat::zeros(a.rows, b.cols);
+        for i in 0..a.rows {
+            for j in 0..b.cols {
+                c[(i, j)] = (0..a.cols).map(|k| a[(i, k)] * b[(k, j)]).sum();
+            }
+        }
+        c
+    }
+
+    /// A·A⁻¹ = I and A⁻¹·A = I within the round-off the condition number allows, for 21 × 21
+    /// matrices of the design's size: a dense one and one with the design's exact-zero
+    /// blocks (a dense plant block fed by the last column, a shift register below it).
+    ///
+    /// The bound: a strictly row-diagonally-dominant A with margin δ = min_i (|a_ii| −
+    /// Σ_{j≠i} |a_ij|) has ‖A⁻¹‖∞ ≤ 1/δ (Varah 1975), so κ∞(A) ≤ ‖A‖∞/δ. The computed inverse X
+    /// of an elimination with a growth factor ≤ 2 (so it is for diagonal dominance) has a
+    /// residual ‖AX − I‖∞ of order n ε κ∞; the tolerance is 4 n ε ‖A‖∞/δ (5e-13 for the
+    /// dense matrix, whose κ∞ bound is 26; 1.3e-13 for the block one, 7). A wrong inverse
+    /// leaves a residual of order 1.
+    #[test]
+    fn inverse_times_the_matrix_is_the_identity_within_its_condition() {
+        let n = 21;
+        let mut state = 0x5EED_2026;
+        let mut dense = Mat::zeros(n, n);
+        for x in &mut dense.data {
+            *x = uniform(&mut state);
+        }
+        let dense = dominant(dense, &mut state);
+        // The pattern of I − Φ_cᵀ and of I + G H: plant rows 0..6 dense and fed by the
+        // oldest command (column n − 1); row 6 the newest command (its diagonal only); the
+        // register below it a sub-diagonal; every other entry an exact zero.
+        let mut blocks = Mat::zeros(n, n);
+        for i in 0..6 {
+            for j in 0..6 {
+                blocks[(i, j)] = uniform(&mut state);
+            }
+            blocks[(i, n - 1)] = uniform(&mut state);
+        }
+        for i in 7..n {
+            blocks[(i, i - 1)] = uniform(&mut state);
+        }
+        let blocks = dominant(blocks, &mut state);
+        // The zeros are still exact (only the diagonal was set): 71 non-zero entries.
+        assert_eq!(
+            blocks.data.iter().filter(|x| **x == 0.0).count(),
+            441 - 36 - 6 - 15 - 14
+        );
+        for (name, a) in [("dense", &dense), ("blocks", &blocks)] {
+            let margin = (0..n)
+                .map(|i| {
+                    let off: f64 = (0..n).filter(|&j| j != i).map(|j| a[(i, j)].abs()).sum();
+                    a[(i, i)].abs() - off
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(margin >= 1.0, "{name}: margin {margin}");
+            let kappa_bound = a.norm_inf() / margin;
+            let tol = 4.0 * n as f64 * f64::EPSILON * kappa_bound;
+            let x = a.inverse().unwrap();
+            let eye = Mat::identity(n);
+            for (side, p) in [("A·X", plain_product(a, &x)), ("X·A", plain_product(&x, a))] {
+                let residual = p.sub(&eye).norm_inf();
+                assert!(residual <= tol, "{name} {side}: {residual:e} > {tol:e}");
+            }
+        }
+    }
+
+    /// Singular and non-finite matrices of the design's size give `None`, as the docs
+    /// promise: an exact zero column (a state that nothing feeds), a row that is a
+    /// combination of two others (a pivot of round-off size, far below 1e-14 of the norm)
+    /// and a NaN or an infinity.
+    #[test]
+    fn singular_or_non_finite_matrices_have_no_inverse() {
+        let n = 21;
+        let mut state = 0x5EED_2027;
+        let mut a = Mat::zeros(n, n);
+        for x in &mut a.data {
+            *x = uniform(&mut state);
+        }
+        let a = dominant(a, &mut state);
+        assert!(a.inverse().is_some(), "the matrix the others are made from");
+        let mut zero_column = a.clone();
+        (0..n).for_each(|i| zero_column[(i, 9)] = 0.0);
+        let mut combination = a.clone();
+        for j in 0..n {
+            combination[(20, j)] = 2.0 * a[(3, j)] - 0.5 * a[(11, j)];
+        }
+        let mut nan = a.clone();
+        nan[(5, 7)] = f64::NAN;
+        let mut inf = a.clone();
+        inf[(0, 0)] = f64::INFINITY;
+        for (name, m) in [
+            ("zero column", zero_column),
+            ("combination", combination),
+            ("NaN", nan),
+            ("infinity", inf),
+        ] {
+            assert!(m.inverse().is_none(), "{name}");
+        }
+    }
+
     #[test]
     fn inverse_of_a_known_matrix() {
         // [[4, 7], [2, 6]]⁻¹ = [[0.6, −0.7], [−0.2, 0.4]] (det 10).
