@@ -4,11 +4,13 @@
 //! start of the lane change, for the paper's rules and the optimal allocation).
 
 use std::fmt::Write as _;
+use std::sync::Arc;
 
 use multiaxle_scenario::{FaultEvent, FaultKind, Scenario};
 use multiaxle_sim::assemble::{controller_params, DriveVariant};
 use multiaxle_sim::run::{run_with_params, Outcome, Summary};
 use multiaxle_sim::signals::wheel_label;
+use multiaxle_sim::DesignCache;
 use multiaxle_vehicle::Vehicle;
 
 use crate::experiments::{DlcRun, ExperimentError, Experiments};
@@ -189,9 +191,12 @@ fn jobs(vehicle: &Vehicle, ex: &Experiments) -> Result<(Vec<Job>, f64), Experime
     Ok((jobs, at))
 }
 
-/// Runs the study on the vehicle of `ex` (about 300 closed-loop runs, on every core).
+/// Runs the study on the vehicle of `ex` (about 300 closed-loop runs, on every core), the
+/// driver's gain designs from and to `designs` (the cache the experiments filled reuses their
+/// designs; a cached design is bit for bit a fresh one).
 pub fn run(
     ex: &Experiments,
+    designs: &Arc<DesignCache>,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<AllocationStudy, ExperimentError> {
     let vehicle = &ex.vehicle;
@@ -203,7 +208,7 @@ pub fn run(
     ));
     // The runs are of one vehicle and one driver: its gain designs are shared (bit for bit
     // those of a fresh design, see `jobs::shared_designs`).
-    let options = crate::jobs::shared_designs();
+    let options = crate::jobs::shared_designs(designs);
     let results = run_jobs(&jobs, 0, &|_, _| {}, &|job: &Job| {
         let p = job.variant.apply(&params);
         run_with_params(

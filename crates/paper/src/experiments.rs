@@ -5,6 +5,7 @@
 //! chain of runs rather than their sum.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use multiaxle_control::Controller;
 use multiaxle_driver::InternalModel;
@@ -12,6 +13,7 @@ use multiaxle_scenario::{Maneuver, Scenario, SteeringLaw};
 use multiaxle_sim::run::{
     run, run_both, Comparison, ControllerKind, Outcome, RunOptions, RunResult,
 };
+use multiaxle_sim::DesignCache;
 use multiaxle_vehicle::Vehicle;
 use multiaxle_world::Road;
 
@@ -549,17 +551,20 @@ fn describe(job: &Job, variants: &[DlcVariant]) -> String {
     }
 }
 
-/// Runs every experiment on `vehicle`; `progress` is told which one starts (it may be called
-/// from several threads).
+/// Runs every experiment on `vehicle`, the driver's gain designs of the lane changes from and
+/// to `designs` (a cached design is bit for bit a fresh one, so the results do not depend on
+/// what the cache held); `progress` is told which one starts (it may be called from several
+/// threads).
 pub fn run_experiments(
     vehicle: &Vehicle,
     options: &ExperimentOptions,
+    designs: &Arc<DesignCache>,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<Experiments, ExperimentError> {
     progress("linear model: gains against speed (Figs. 2, 5, 7, 8)");
     let (gains, gff_sign_changes_kmh, fuzzy) = linear_results(vehicle)?;
     let inp = Inputs {
-        designs: crate::jobs::shared_designs(),
+        designs: crate::jobs::shared_designs(designs),
         vehicle,
         variants: std::iter::once(DlcVariant::baseline())
             .chain(options.dlc_variants.iter().cloned())

@@ -2,21 +2,21 @@
 //! independent runs shared out to worker threads, the results kept in list order.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use multiaxle_sim::run::RunOptions;
 use multiaxle_sim::DesignCache;
 
 use crate::experiments::ExperimentError;
 
-/// Run options whose driver gain designs are shared, through one new [`DesignCache`], by
-/// every run they are given to: the paper's runs are of one vehicle and one driver, so most
-/// designs repeat. A cached design is bit for bit a fresh one, so the paper's numbers do not
-/// depend on it (nor on the order in which the worker threads fill it); the cache is bounded
-/// and is dropped with the options.
-pub(crate) fn shared_designs() -> RunOptions {
+/// Run options whose driver gain designs come from and go to `designs`, shared by every run
+/// they are given to: the paper's runs are of one vehicle and one driver, so most designs
+/// repeat, across the experiments and the allocation study alike ([`crate::build`] makes
+/// one cache for both). A cached design is bit for bit a fresh one, so the paper's numbers
+/// do not depend on it (nor on which runs, in which order and on which threads, filled it).
+pub(crate) fn shared_designs(designs: &Arc<DesignCache>) -> RunOptions {
     RunOptions {
-        design_cache: Some(std::sync::Arc::new(DesignCache::default())),
+        design_cache: Some(Arc::clone(designs)),
         ..RunOptions::default()
     }
 }

@@ -16,9 +16,11 @@ mod jobs;
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use multiaxle_scenario::Scenario;
 use multiaxle_sim::run::Outcome;
+use multiaxle_sim::DesignCache;
 use multiaxle_vehicle::{Vehicle, BUILTINS};
 
 use multiaxle_output::{write_atomic, OutputError};
@@ -219,8 +221,12 @@ pub fn build(
 ) -> Result<PaperOutput, PaperError> {
     let vehicle = Vehicle::from_name_or_path(&options.vehicle)
         .map_err(|e| PaperError::Vehicle(e.to_string()))?;
-    let ex = run_experiments(&vehicle, &options.experiments, progress)?;
-    let study = allocation::run(&ex, progress)?;
+    // One cache of driver gain designs for the experiments and the allocation study: their
+    // lane changes are of one vehicle and one driver, so the study reuses the experiments'
+    // designs (each bit for bit a fresh one: the report does not depend on the sharing).
+    let designs = Arc::new(DesignCache::default());
+    let ex = run_experiments(&vehicle, &options.experiments, &designs, progress)?;
+    let study = allocation::run(&ex, &designs, progress)?;
     progress("judging the claims and writing the report");
     let claims = claims::evaluate(&ex);
     let mut w = Writer {
