@@ -15,30 +15,29 @@ fn rows_with_and_without_the_design_cache_are_identical() {
     let cache = Arc::new(DesignCache::default());
     let runs = plan.run_count();
     assert_eq!(runs, 8);
-    for id in 0..runs {
-        let fresh = execute(&plan, id);
-        let cached = execute_cached(&plan, id, &cache);
-        assert_eq!(cached, fresh, "run {id}");
+    // Each run designed on its own, once: the reference for both passes below.
+    let fresh: Vec<String> = (0..runs).map(|id| execute(&plan, id)).collect();
+    for (id, row) in fresh.iter().enumerate() {
         assert!(
-            !(fresh.contains(",error,") || fresh.contains(",panic,")),
-            "run {id}: {fresh}"
+            !(row.contains(",error,") || row.contains(",panic,")),
+            "run {id}: {row}"
         );
+    }
+    for (id, row) in fresh.iter().enumerate() {
+        assert_eq!(execute_cached(&plan, id, &cache), *row, "run {id}");
     }
     // Later runs of the same vehicle found their designs there.
     let (hits, misses) = cache.hits_and_misses();
     assert!(hits > 0 && misses > 0, "hits {hits}, misses {misses}");
     // Once more, every design is a hit and the rows are still the same.
-    let before = cache.hits_and_misses();
-    for id in 0..runs {
+    for (id, row) in fresh.iter().enumerate() {
         assert_eq!(
             execute_cached(&plan, id, &cache),
-            execute(&plan, id),
-            "run {id}"
+            *row,
+            "second pass, run {id}"
         );
     }
-    assert_eq!(
-        cache.hits_and_misses().1,
-        before.1,
-        "no new design on the second pass"
-    );
+    let (hits_after, misses_after) = cache.hits_and_misses();
+    assert_eq!(misses_after, misses, "no new design on the second pass");
+    assert!(hits_after > hits, "the second pass looked its designs up");
 }
