@@ -338,14 +338,22 @@ const CSV_CHUNK_ROWS: usize = 64;
 /// writes them to the file: few writes, and a buffer that stays in the cache.
 const CSV_WRITE_BYTES: usize = 256 << 10;
 
-/// The time series of a run (the rows the plots read), with its CSV text formatted and
-/// written to `timeseries.csv` on a thread of its own while the run goes on (the file's
-/// syncs start as it grows, see [`multiaxle_output::StagedFile`]): the text is
-/// [`multiaxle_report::run_outputs::timeseries_csv`] of the series, byte for byte (the same
-/// formatter over the same rows in the same order).
+/// The time series of a run, formatted as CSV and written to `timeseries.csv` on a thread of
+/// its own while the run goes on (the file's syncs start as it grows, see
+/// [`multiaxle_output::StagedFile`]): the text is
+/// [`multiaxle_report::run_outputs::timeseries_csv`] of the whole series, byte for byte (the
+/// same formatter over the same rows in the same order). In memory it keeps, for the plots,
+/// only the columns they read ([`multiaxle_report::run_outputs::plotted`]): a quarter of the
+/// car's columns, a sixth of the 8-axle vehicle's, whose 1.9 MB of rows of a lane change cost
+/// the run about 10 % in fresh memory.
 struct CsvWhileRunning {
+    /// The plotted columns of the series.
     series: multiaxle_sim::run::TimeSeries,
-    /// The rows not yet handed over, one after another (one allocation per hand-over).
+    /// Where the plotted columns are in a whole row.
+    plotted: Vec<usize>,
+    /// Columns of a whole row.
+    width: usize,
+    /// The whole rows not yet handed over, one after another (one allocation per hand-over).
     chunk: Vec<f64>,
     rows: Option<std::sync::mpsc::Sender<Vec<f64>>>,
     /// The file until the thread takes it.
@@ -365,6 +373,8 @@ impl CsvWhileRunning {
     fn new(file: multiaxle_output::StagedFile) -> Self {
         Self {
             series: Default::default(),
+            plotted: Vec::new(),
+            width: 0,
             chunk: Vec::new(),
             rows: None,
             path: file.final_path().to_path_buf(),
@@ -460,12 +470,19 @@ impl Drop for CsvWhileRunning {
 
 impl multiaxle_sim::record::Recorder for CsvWhileRunning {
     fn begin(&mut self, wheels: usize, instants: usize) {
-        self.series.begin(wheels, instants);
+        use multiaxle_report::run_outputs::plotted;
+        let columns = multiaxle_sim::signals::columns(wheels);
+        self.width = columns.len();
+        self.plotted = (0..columns.len())
+            .filter(|&i| plotted(&columns[i]))
+            .collect();
+        self.series.columns = self.plotted.iter().map(|&i| columns[i].clone()).collect();
+        self.series.rows.reserve(instants);
+        self.chunk = Vec::with_capacity(CSV_CHUNK_ROWS * self.width);
         let Some(file) = self.file.take() else {
             return;
         };
         let (tx, rx) = std::sync::mpsc::channel::<Vec<f64>>();
-        let columns = self.series.columns.clone();
         let worker = std::thread::Builder::new()
             .name("timeseries-csv".into())
             .spawn(move || write_csv_rows(file, &columns, rx));
@@ -473,7 +490,6 @@ impl multiaxle_sim::record::Recorder for CsvWhileRunning {
             Ok(worker) => {
                 self.rows = Some(tx);
                 self.writer = Some(worker);
-                self.chunk = Vec::with_capacity(CSV_CHUNK_ROWS * self.series.columns.len());
             }
             // The file goes with the closure: the commit refuses the folder anyway.
             Err(e) => self.not_started = Some(e),
@@ -481,17 +497,24 @@ impl multiaxle_sim::record::Recorder for CsvWhileRunning {
     }
 
     fn record(&mut self, signals: &multiaxle_sim::signals::Signals) {
-        self.series.record(signals);
-        if let (Some(tx), Some(row)) = (&self.rows, self.series.rows.last()) {
-            self.chunk.extend_from_slice(row);
-            if self.chunk.len() >= CSV_CHUNK_ROWS * row.len().max(1) {
-                let capacity = self.chunk.capacity();
-                let chunk = std::mem::replace(&mut self.chunk, Vec::with_capacity(capacity));
-                if tx.send(chunk).is_err() {
-                    // The thread has stopped (a write failed, or it panicked): the join at
-                    // the end says why.
-                    self.rows = None;
-                }
+        let start = self.chunk.len();
+        signals.write_row(&mut self.chunk);
+        let row = &self.chunk[start..];
+        self.series
+            .rows
+            .push(self.plotted.iter().map(|&i| row[i]).collect());
+        let Some(tx) = &self.rows else {
+            // No thread to write the CSV (its join says why): the plots' columns only.
+            self.chunk.clear();
+            return;
+        };
+        if self.chunk.len() >= CSV_CHUNK_ROWS * self.width.max(1) {
+            let capacity = self.chunk.capacity();
+            let chunk = std::mem::replace(&mut self.chunk, Vec::with_capacity(capacity));
+            if tx.send(chunk).is_err() {
+                // The thread has stopped (a write failed, or it panicked): the join at the
+                // end says why.
+                self.rows = None;
             }
         }
     }
@@ -1105,9 +1128,10 @@ pub fn replay(
 mod tests {
     use super::*;
 
-    /// The file written while the run goes on holds the text formatted from the finished
-    /// series, over enough rows that hand-overs, buffered writes and the file's own early
-    /// syncs all happen more than once.
+    /// The file written while the run goes on holds the text formatted from the whole series
+    /// of the same run recorded in memory, over enough rows that hand-overs, buffered writes
+    /// and the file's own early syncs all happen more than once; the series kept for the
+    /// plots is that series' plotted columns.
     #[test]
     fn the_csv_written_during_the_run_is_the_csv_of_the_series() {
         use multiaxle_sim::run::{run_recorded, ControllerKind, RunOptions};
@@ -1152,7 +1176,31 @@ mod tests {
             "{} bytes",
             text.len()
         );
-        assert_eq!(text, multiaxle_report::run_outputs::timeseries_csv(&series));
+        let whole = run_recorded(
+            &sc,
+            &v,
+            &p,
+            ControllerKind::Edrive,
+            &RunOptions::default(),
+            multiaxle_sim::run::TimeSeries::default(),
+            &mut |_| {},
+        )
+        .unwrap()
+        .timeseries;
+        assert_eq!(text, multiaxle_report::run_outputs::timeseries_csv(&whole));
         assert_eq!(text.lines().count(), 1 + series.rows.len());
+        let plotted = |name: &str| whole.column(name);
+        assert_eq!(
+            series.columns.len(),
+            whole
+                .columns
+                .iter()
+                .filter(|c| multiaxle_report::run_outputs::plotted(c))
+                .count()
+        );
+        assert!(4 * series.columns.len() < whole.columns.len());
+        for name in &series.columns {
+            assert_eq!(series.column(name), plotted(name), "{name}");
+        }
     }
 }

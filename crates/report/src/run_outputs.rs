@@ -116,7 +116,29 @@ pub fn wear_csv(reports: &[WearReport]) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
+/// Whether the plots of a run ([`run_plots`], [`outer_tires`]) read time-series column
+/// `name`: a series of these columns alone draws the same plots as the whole one (tested),
+/// so that `simulate` need keep only these in memory while the CSV gets every column.
+pub fn plotted(name: &str) -> bool {
+    matches!(
+        name,
+        "t_s"
+            | "u_mps"
+            | "yaw_rate_radps"
+            | "yaw_rate_ref_radps"
+            | "beta_rad"
+            | "beta_ref_rad"
+            | "x_m"
+            | "y_m"
+            | "delta1_rad"
+    ) || name.starts_with("torque_nm_")
+}
+
 fn col(r: &RunResult, name: &str) -> Vec<f64> {
+    debug_assert!(
+        plotted(name),
+        "{name} is read by the plots but not `plotted`"
+    );
     r.timeseries.column(name).unwrap_or_default()
 }
 
