@@ -353,9 +353,12 @@ struct CsvWhileRunning {
     plotted: Vec<usize>,
     /// Columns of a whole row.
     width: usize,
-    /// The whole rows not yet handed over, one after another (one allocation per hand-over).
+    /// The whole rows not yet handed over, one after another.
     chunk: Vec<f64>,
     rows: Option<std::sync::mpsc::Sender<Vec<f64>>>,
+    /// Buffers the thread has formatted, to be filled again: two of them go back and forth,
+    /// instead of fresh memory (and its page faults) at every hand-over.
+    spare: Option<std::sync::mpsc::Receiver<Vec<f64>>>,
     /// The file until the thread takes it.
     file: Option<multiaxle_output::StagedFile>,
     writer: Option<std::thread::JoinHandle<CsvWritten>>,
@@ -377,6 +380,7 @@ impl CsvWhileRunning {
             width: 0,
             chunk: Vec::new(),
             rows: None,
+            spare: None,
             path: file.final_path().to_path_buf(),
             file: Some(file),
             writer: None,
@@ -441,12 +445,16 @@ fn write_csv_rows(
     mut file: multiaxle_output::StagedFile,
     columns: &[String],
     rows: std::sync::mpsc::Receiver<Vec<f64>>,
+    spare: std::sync::mpsc::Sender<Vec<f64>>,
 ) -> CsvWritten {
     let mut csv = multiaxle_report::run_outputs::TimeSeriesCsv::new(columns, 0);
-    for chunk in rows {
+    for mut chunk in rows {
         for row in chunk.chunks_exact(columns.len().max(1)) {
             csv.push_row(row);
         }
+        chunk.clear();
+        // The recorder may have finished already: then the buffer is simply dropped.
+        let _ = spare.send(chunk);
         if csv.text().len() >= CSV_WRITE_BYTES {
             file.write_all(csv.text().as_bytes())?;
             csv.clear();
@@ -483,12 +491,14 @@ impl multiaxle_sim::record::Recorder for CsvWhileRunning {
             return;
         };
         let (tx, rx) = std::sync::mpsc::channel::<Vec<f64>>();
+        let (spare_tx, spare_rx) = std::sync::mpsc::channel::<Vec<f64>>();
         let worker = std::thread::Builder::new()
             .name("timeseries-csv".into())
-            .spawn(move || write_csv_rows(file, &columns, rx));
+            .spawn(move || write_csv_rows(file, &columns, rx, spare_tx));
         match worker {
             Ok(worker) => {
                 self.rows = Some(tx);
+                self.spare = Some(spare_rx);
                 self.writer = Some(worker);
             }
             // The file goes with the closure: the commit refuses the folder anyway.
@@ -510,7 +520,12 @@ impl multiaxle_sim::record::Recorder for CsvWhileRunning {
         };
         if self.chunk.len() >= CSV_CHUNK_ROWS * self.width.max(1) {
             let capacity = self.chunk.capacity();
-            let chunk = std::mem::replace(&mut self.chunk, Vec::with_capacity(capacity));
+            let next = self
+                .spare
+                .as_ref()
+                .and_then(|spare| spare.try_recv().ok())
+                .unwrap_or_else(|| Vec::with_capacity(capacity));
+            let chunk = std::mem::replace(&mut self.chunk, next);
             if tx.send(chunk).is_err() {
                 // The thread has stopped (a write failed, or it panicked): the join at the
                 // end says why.
