@@ -216,16 +216,16 @@ pub fn atan(x: f64) -> f64 {
     }
 }
 
-/// Solves the symmetric positive-definite 6×6 system M x = b in place by Cholesky
-/// factorisation (b is overwritten by x). Returns false if M is not positive definite; a
-/// non-finite entry gives a non-finite result (caught by the plant's state check), never a
-/// panic. Inlined into the evaluation, its only caller in a step (out of line it cost a
+/// Cholesky factorisation M = L Lᵀ of a symmetric positive-definite 6×6 matrix in place: L in
+/// the lower triangle of `m`, the reciprocals of its diagonal in `inv_d`, so that the
+/// factorisation and both substitutions take six divisions. Returns false if M is not
+/// positive definite; a non-finite entry gives a non-finite factor (and result, caught by the
+/// plant's state check), never a panic. Kept apart from [`substitute_spd6`] so that a factor can serve several
+/// right-hand sides (the plant's re-evaluation after an actuator jump, whose mass matrix is
+/// unchanged). Inlined into the evaluation, its only caller in a step (out of line it cost a
 /// call per step).
 #[inline(always)]
-pub fn solve_spd6(m: &mut [[f64; 6]; 6], b: &mut [f64; 6]) -> bool {
-    // Factor M = L Lᵀ, L stored in the lower triangle of m; the reciprocals of L's diagonal
-    // are kept, so that the factorisation and both substitutions take six divisions.
-    let mut inv_d = [0.0; 6];
+pub fn factor_spd6(m: &mut [[f64; 6]; 6], inv_d: &mut [f64; 6]) -> bool {
     for j in 0..6 {
         let mut d = m[j][j];
         for k in 0..j {
@@ -246,21 +246,67 @@ pub fn solve_spd6(m: &mut [[f64; 6]; 6], b: &mut [f64; 6]) -> bool {
             m[i][j] = s * inv;
         }
     }
+    true
+}
+
+/// [`factor_spd6`] of a matrix whose leading 3×3 block is factored already (its L and the
+/// reciprocals of its diagonal in `m` and `inv_d[..3]`, as [`factor_spd6`] leaves them): the
+/// rest of the factor, bit for bit the same. For a leading block that does not change between
+/// factorisations (the plant's translational mass matrix). Reads the lower triangle only.
+#[inline(always)]
+pub fn factor_spd6_after_block3(m: &mut [[f64; 6]; 6], inv_d: &mut [f64; 6]) -> bool {
+    // Columns 0..3 below the block, as `factor_spd6` computes them (each entry from the
+    // entries to its left and the block's, in the same order).
+    for j in 0..3 {
+        for i in 3..6 {
+            let mut s = m[i][j];
+            for k in 0..j {
+                s -= m[i][k] * m[j][k];
+            }
+            m[i][j] = s * inv_d[j];
+        }
+    }
+    for j in 3..6 {
+        let mut d = m[j][j];
+        for k in 0..j {
+            d -= m[j][k] * m[j][k];
+        }
+        if d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        m[j][j] = d;
+        let inv = 1.0 / d;
+        inv_d[j] = inv;
+        for i in (j + 1)..6 {
+            let mut s = m[i][j];
+            for k in 0..j {
+                s -= m[i][k] * m[j][k];
+            }
+            m[i][j] = s * inv;
+        }
+    }
+    true
+}
+
+/// Solves L Lᵀ x = b in place (b is overwritten by x) with the factor of [`factor_spd6`]:
+/// forward, then backward substitution.
+#[inline(always)]
+pub fn substitute_spd6(l: &[[f64; 6]; 6], inv_d: &[f64; 6], b: &mut [f64; 6]) {
     for i in 0..6 {
         let mut s = b[i];
         for k in 0..i {
-            s -= m[i][k] * b[k];
+            s -= l[i][k] * b[k];
         }
         b[i] = s * inv_d[i];
     }
     for i in (0..6).rev() {
         let mut s = b[i];
         for k in (i + 1)..6 {
-            s -= m[k][i] * b[k];
+            s -= l[k][i] * b[k];
         }
         b[i] = s * inv_d[i];
     }
-    true
 }
 
 /// Solves a dense n×n system by Gaussian elimination with partial pivoting (used only when
@@ -321,7 +367,22 @@ mod tests {
             b[i] = (0..6).map(|j| m[i][j] * x[j]).sum();
         }
         let mut mm = m;
-        assert!(solve_spd6(&mut mm, &mut b));
+        let mut inv_d = [0.0; 6];
+        assert!(factor_spd6(&mut mm, &mut inv_d));
+        substitute_spd6(&mm, &inv_d, &mut b);
+        // The factor from a factored leading block is the same to the bit.
+        let mut block = [[0.0; 6]; 6];
+        let mut block_inv_d = [0.0; 6];
+        for i in 0..3 {
+            block[i][..3].copy_from_slice(&mm[i][..3]);
+        }
+        block_inv_d[..3].copy_from_slice(&inv_d[..3]);
+        block[3..6].copy_from_slice(&m[3..6]);
+        assert!(factor_spd6_after_block3(&mut block, &mut block_inv_d));
+        for i in 0..6 {
+            assert_eq!(block[i][..=i], mm[i][..=i]);
+        }
+        assert_eq!(block_inv_d, inv_d);
         for i in 0..6 {
             assert!((b[i] - x[i]).abs() < 1e-12);
         }

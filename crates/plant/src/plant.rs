@@ -7,7 +7,9 @@ use multiaxle_tire::{
     FialaTire, LinearTire, Tire, TireEvaluation, TireInput, TireModel, TireSide, UaTire,
 };
 
-use crate::math::{atan, solve_dense, solve_spd6, EulerTrig, M3, V3};
+use crate::math::{
+    atan, factor_spd6, factor_spd6_after_block3, solve_dense, substitute_spd6, EulerTrig, M3, V3,
+};
 use crate::motor::{clamp_nan, shaft_torque_limit_nm, MotorCondition, MotorFault};
 use crate::params::{BumpStop, IntegrationScheme, MotorParams, PlantError, PlantParams};
 use crate::steering::wheel_angle_cos_sin;
@@ -342,7 +344,6 @@ pub struct Plant {
     h: f64,
     inv_h: f64,
     steer_lag: f64,
-    a_const: M3,
     inertia: V3,
     total_mass: f64,
     l_1k: f64,
@@ -358,6 +359,8 @@ pub struct Plant {
     rot: M3,
     /// Sines and cosines of the body angles of the last evaluation.
     trig: EulerTrig,
+    /// The factored mass matrix of the last evaluation.
+    mass: MassFactor,
     /// Σ m_u e nᵀ with n = e × a (constant, see the evaluation).
     e_n_const: M3,
     /// Upper triangle (00 01 02 11 12 22) of Σ m_u n nᵀ.
@@ -404,7 +407,6 @@ impl Plant {
                 h,
                 lag_resolved(h, params.steering.actuator_time_constant_s.unwrap_or(0.0)),
             ),
-            a_const,
             inertia: V3::new(
                 params.sprung_roll_inertia_kg_m2,
                 params.sprung_pitch_inertia_kg_m2,
@@ -428,6 +430,7 @@ impl Plant {
                 .any(|a| a.anti_roll_stiffness_nm_per_rad != 0.0),
             rot: M3::IDENTITY,
             trig: EulerTrig::new(0.0, 0.0, 0.0),
+            mass: MassFactor::new(&a_const),
             e_n_const,
             nn_const,
             failed: None,
@@ -1427,7 +1430,6 @@ impl Plant {
         let ww = w_b.dot(w_b);
         // Σ m ṡ e, for the CG velocity.
         let mut sum_m_sd_e = V3::ZERO;
-        let sum_e_n = self.e_n_const;
         // Upper triangle of Σ m (ρρᵀ + n nᵀ) (symmetric): 00 01 02 11 12 22.
         let mut sum_sym = [0.0; 6];
         let mut sum_mj_w = V3::ZERO;
@@ -1539,35 +1541,13 @@ impl Plant {
         rhs_t += fa_b;
         rhs_r += self.cp_offset.cross(fa_b);
 
-        // (P10) the 6×6 articulated mass matrix [[A, B], [Bᵀ, D]].
-        let sk = M3::skew(sum_m_rho);
-        let mut b_mat = M3::ZERO;
-        let mut d_mat = M3::ZERO;
-        let iner = inertia.to_array();
-        // Σ m |ρ|²: the trace of Σ m ρρᵀ; then add Σ m n nᵀ.
-        let sum_m_rho2 = sum_sym[0] + sum_sym[3] + sum_sym[5];
-        for (s, n) in sum_sym.iter_mut().zip(self.nn_const.iter()) {
-            *s += n;
-        }
-        const SYM: [[usize; 3]; 3] = [[0, 1, 2], [1, 3, 4], [2, 4, 5]];
-        for a in 0..3 {
-            for b in 0..3 {
-                b_mat.0[a][b] = -sk.0[a][b] + sum_e_n.0[a][b];
-                let diag = if a == b { iner[a] + sum_m_rho2 } else { 0.0 };
-                d_mat.0[a][b] = diag - sum_sym[SYM[a][b]];
-            }
-        }
-        let mut m6 = [[0.0; 6]; 6];
-        for a in 0..3 {
-            for b in 0..3 {
-                m6[a][b] = self.a_const.0[a][b];
-                m6[a][3 + b] = b_mat.0[a][b];
-                m6[3 + b][a] = b_mat.0[a][b];
-                m6[3 + a][3 + b] = d_mat.0[a][b];
-            }
-        }
+        // (P10) the 6×6 articulated mass matrix [[A, B], [Bᵀ, D]], factored.
+        self.mass
+            .factor(&self.e_n_const, &self.nn_const, inertia, sum_m_rho, sum_sym);
         let mut x = [rhs_t.x, rhs_t.y, rhs_t.z, rhs_r.x, rhs_r.y, rhs_r.z];
-        if !solve_spd6(&mut m6, &mut x) {
+        if self.mass.ok {
+            substitute_spd6(&self.mass.l, &self.mass.inv_d, &mut x);
+        } else {
             // Only reachable with non-finite state; poison so the state check reports it.
             x = [f64::NAN; 6];
         }
@@ -1627,6 +1607,79 @@ impl Plant {
             drag_power_w: -f_d * u_a,
         };
         self.outputs.time_s = st.time_s;
+    }
+}
+
+/// The factored 6×6 articulated mass matrix of an evaluation (P10).
+#[derive(Clone, Debug)]
+struct MassFactor {
+    /// Cholesky factor L in the lower triangle ([`factor_spd6`]); the upper triangle is
+    /// unused. Its leading 3×3 block, the factor of the constant A, is computed once.
+    l: [[f64; 6]; 6],
+    /// Reciprocals of L's diagonal.
+    inv_d: [f64; 6],
+    /// Whether A is positive definite (it is for positive masses).
+    a_ok: bool,
+    /// Whether the whole matrix was positive definite (L and `inv_d` are valid).
+    ok: bool,
+}
+
+impl MassFactor {
+    /// The factor of the constant translational block `a_const` (A), once: the leading
+    /// block of every factorisation, bit for bit what [`factor_spd6`] computes for it (its
+    /// first three columns above row 3 read A alone).
+    fn new(a_const: &M3) -> Self {
+        let mut l = [[0.0; 6]; 6];
+        for (a, row) in a_const.0.iter().enumerate() {
+            l[a][..3].copy_from_slice(row);
+        }
+        // Any positive-definite completion: the block's factor does not depend on it.
+        for (i, row) in l.iter_mut().enumerate().skip(3) {
+            row[i] = 1.0;
+        }
+        let mut inv_d = [0.0; 6];
+        let a_ok = factor_spd6(&mut l, &mut inv_d);
+        Self {
+            l,
+            inv_d,
+            a_ok,
+            ok: false,
+        }
+    }
+
+    /// Completes the mass matrix [[A, B], [Bᵀ, D]] (P10) from Σ m e nᵀ and Σ m n nᵀ (upper
+    /// triangle), the body inertia \[kg·m²\], Σ m ρ \[kg·m\] and the upper triangle
+    /// (00 01 02 11 12 22) of Σ m ρρᵀ \[kg·m²\], and factors it. Only the lower triangle
+    /// below A is written: the factorisation reads no other entry.
+    #[inline(always)]
+    fn factor(
+        &mut self,
+        e_n_const: &M3,
+        nn_const: &[f64; 6],
+        inertia: V3,
+        sum_m_rho: V3,
+        mut sum_sym: [f64; 6],
+    ) {
+        let sk = M3::skew(sum_m_rho);
+        let iner = inertia.to_array();
+        // Σ m |ρ|²: the trace of Σ m ρρᵀ; then add Σ m n nᵀ.
+        let sum_m_rho2 = sum_sym[0] + sum_sym[3] + sum_sym[5];
+        for (s, n) in sum_sym.iter_mut().zip(nn_const.iter()) {
+            *s += n;
+        }
+        const SYM: [[usize; 3]; 3] = [[0, 1, 2], [1, 3, 4], [2, 4, 5]];
+        let m6 = &mut self.l;
+        for a in 0..3 {
+            for b in 0..3 {
+                // Bᵀ below A, and the lower triangle of D.
+                m6[3 + b][a] = -sk.0[a][b] + e_n_const.0[a][b];
+                if b <= a {
+                    let diag = if a == b { iner[a] + sum_m_rho2 } else { 0.0 };
+                    m6[3 + a][3 + b] = diag - sum_sym[SYM[a][b]];
+                }
+            }
+        }
+        self.ok = self.a_ok && factor_spd6_after_block3(m6, &mut self.inv_d);
     }
 }
 
