@@ -307,6 +307,9 @@ struct Scratch {
     tan_alpha_prev: f64,
     g_y: f64,
     tin: TireInput,
+    /// The tire input before a re-evaluation after an actuator jump (see
+    /// [`Plant::reevaluate_after_actuator_jump`]).
+    tin_before_jump: TireInput,
     /// UA load laws (C_s, C_α, C_γ) at this F_z.
     stiffnesses: (f64, f64, f64),
     tire: TireEvaluation,
@@ -862,7 +865,7 @@ impl Plant {
             }
         }
         if jump {
-            self.reevaluate_after_jump();
+            self.reevaluate_after_actuator_jump();
         }
         let (c0, c1) = if second_order && self.history_valid {
             (1.5, -0.5)
@@ -1102,6 +1105,27 @@ impl Plant {
         self.shift_history(1.0);
     }
 
+    /// [`Plant::reevaluate_after_jump`] when only lag-free actuators jumped (the steer angle,
+    /// wheel torques) and the rest of the state is that of the last evaluation: the same
+    /// results bit for bit, without repeating what the jump leaves unchanged. The body angles'
+    /// sines and cosines, the rotation and the mass matrix's factor are those of the last
+    /// evaluation; a wheel the jump did not turn (unsteered, or the steer angle unchanged)
+    /// keeps its kinematics and tire input, updating only its torque outputs; a tire whose
+    /// input is unchanged to the bit keeps its forces (the model is a function of its input
+    /// and tan α', which does not jump), and its load laws when the load is unchanged. In a
+    /// car with lag-free actuators this runs at every controller sample: the full repeat
+    /// cost 7 % of its run.
+    #[cold]
+    #[inline(never)]
+    fn reevaluate_after_actuator_jump(&mut self) {
+        for s in self.scratch.iter_mut() {
+            s.tin_before_jump = s.tin;
+        }
+        self.shift_history(-1.0);
+        self.evaluate_as::<true>();
+        self.shift_history(1.0);
+    }
+
     /// Adds `sign` × the current evaluation's values to their history (the extrapolated
     /// quantities of the second-order scheme).
     fn shift_history(&mut self, sign: f64) {
@@ -1186,20 +1210,39 @@ impl Plant {
     /// outputs. Does not change the integrated state. In three parts: kinematics and tire
     /// inputs, the tire model, loads on the body.
     fn evaluate(&mut self) {
-        let k = self.evaluate_kinematics();
-        self.tire_pass();
-        self.evaluate_loads(&k);
+        self.evaluate_as::<false>();
+    }
+
+    /// [`Plant::evaluate`] in full (`AFTER_JUMP` false) or, right after the last evaluation,
+    /// repeated for a jump of the lag-free actuators alone (see
+    /// [`Plant::reevaluate_after_actuator_jump`]).
+    #[inline(always)]
+    fn evaluate_as<const AFTER_JUMP: bool>(&mut self) {
+        let k = self.evaluate_kinematics::<AFTER_JUMP>();
+        self.tire_pass::<AFTER_JUMP>();
+        self.evaluate_loads::<AFTER_JUMP>(&k);
     }
 
     /// The first part of the evaluation: body rotation and pass 1 per wheel, kinematics
     /// (P2)–(P5) and the tire inputs. Returns the body quantities the last part needs.
+    /// `AFTER_JUMP`: the body angles are those of the last evaluation (see
+    /// [`Plant::evaluate_as`]).
     #[inline(always)]
-    pub(crate) fn evaluate_kinematics(&mut self) -> BodyKinematics {
+    pub(crate) fn evaluate_kinematics<const AFTER_JUMP: bool>(&mut self) -> BodyKinematics {
         let g = self.params.gravity_mps2;
         let st = &self.state;
-        // Every sine and cosine of the body angles, once per evaluation.
-        let trig = EulerTrig::new(st.roll_rad, st.pitch_rad, st.yaw_rad);
-        let r = M3::from_euler_trig(&trig);
+        // Every sine and cosine of the body angles, once per evaluation (after a jump the
+        // angles have not moved: the last evaluation's).
+        let (trig, r) = if AFTER_JUMP {
+            debug_assert_eq!(
+                self.trig,
+                EulerTrig::new(st.roll_rad, st.pitch_rad, st.yaw_rad)
+            );
+            (self.trig, self.rot)
+        } else {
+            let trig = EulerTrig::new(st.roll_rad, st.pitch_rad, st.yaw_rad);
+            (trig, M3::from_euler_trig(&trig))
+        };
         let w_b = V3::new(
             st.angular_velocity_radps[0],
             st.angular_velocity_radps[1],
@@ -1212,7 +1255,8 @@ impl Plant {
 
         // Steering geometry only changes with δ_1: recompute the wheel angles (and their
         // atan2, which costs more than the rest of the wheel) only then.
-        if st.steer_rad.to_bits() != self.steer_cache.to_bits() {
+        let steer_moved = st.steer_rad.to_bits() != self.steer_cache.to_bits();
+        if steer_moved {
             let t1 = st.steer_rad.tan();
             for (c, s) in self.wc.iter().zip(self.scratch.iter_mut()) {
                 let (cd, sd) = if c.steered {
@@ -1254,6 +1298,12 @@ impl Plant {
             .zip(self.scratch.iter_mut())
             .zip(self.outputs.wheels.iter_mut())
         {
+            if AFTER_JUMP && !(c.steered && steer_moved) {
+                // A wheel the jump did not turn: only its torque moved, everything else of
+                // the pass is the last evaluation's.
+                motor_outputs(c, ws, out);
+                continue;
+            }
             // (P2) kinematics of the wheel centre.
             // e = (0, e_y, e_z) (P1).
             let rho = V3::new(
@@ -1331,12 +1381,6 @@ impl Plant {
                 mu,
             };
             // The outputs known here; pass 3 adds the forces.
-            let pw = ws.torque_nm * ws.omega_radps;
-            let ps_w = if pw >= 0.0 {
-                pw * c.inv_efficiency
-            } else {
-                pw * c.motor.reducer_efficiency
-            };
             out.travel_m = ws.travel_m;
             out.travel_rate_mps = ws.travel_rate_mps;
             out.tire_deflection_m = pen;
@@ -1350,10 +1394,8 @@ impl Plant {
             out.slip_velocity_x_mps = vsx;
             out.slip_velocity_y_mps = vsy;
             out.radius_m = r_g;
-            out.torque_nm = ws.torque_nm;
             out.torque_limits_nm = sc.limits;
-            out.motor_shaft_power_w = ps_w;
-            out.reducer_loss_w = ps_w - pw;
+            motor_outputs(c, ws, out);
             out.steer_rad = sc.steer_angle;
             out.contact_m = [wpos.x, wpos.y, ground];
             out.centre_m = wpos.to_array();
@@ -1374,31 +1416,40 @@ impl Plant {
     }
 
     /// Pass 2 of the evaluation: the tire model, forces and slopes from one call, given
-    /// tan α'.
+    /// tan α'. `AFTER_JUMP`: only for the inputs the jump changed (see
+    /// [`Plant::reevaluate_after_actuator_jump`]).
     #[inline(always)]
-    pub(crate) fn tire_pass(&mut self) {
+    pub(crate) fn tire_pass<const AFTER_JUMP: bool>(&mut self) {
         let st = &self.state;
         match &self.tires {
-            TireSet::Linear(t) => tire_pass(t, &st.wheels, &mut self.scratch),
-            TireSet::Fiala(t) => tire_pass(t, &st.wheels, &mut self.scratch),
+            TireSet::Linear(t) => tire_pass::<_, AFTER_JUMP>(t, &st.wheels, &mut self.scratch),
+            TireSet::Fiala(t) => tire_pass::<_, AFTER_JUMP>(t, &st.wheels, &mut self.scratch),
             TireSet::Ua(t) => {
                 // The load laws of all tires first: short independent iterations.
                 for (tire, sc) in t.iter().zip(self.scratch.iter_mut()) {
-                    sc.stiffnesses = tire.load_stiffnesses(sc.tin.fz_n);
+                    if !AFTER_JUMP || sc.tin.fz_n.to_bits() != sc.tin_before_jump.fz_n.to_bits() {
+                        sc.stiffnesses = tire.load_stiffnesses(sc.tin.fz_n);
+                    }
                 }
                 for ((tire, ws), sc) in t.iter().zip(st.wheels.iter()).zip(self.scratch.iter_mut())
                 {
-                    sc.tire = tire.forces_and_stiffness_with(&sc.tin, ws.tan_alpha, sc.stiffnesses);
+                    if !AFTER_JUMP || !same_bits(&sc.tin, &sc.tin_before_jump) {
+                        sc.tire =
+                            tire.forces_and_stiffness_with(&sc.tin, ws.tan_alpha, sc.stiffnesses);
+                    }
                 }
             }
-            TireSet::Mixed(t) => tire_pass(t, &st.wheels, &mut self.scratch),
+            TireSet::Mixed(t) => tire_pass::<_, AFTER_JUMP>(t, &st.wheels, &mut self.scratch),
         }
     }
 
     /// The last part of the evaluation, after the tire pass: anti-roll bars, pass 3 (loads
     /// on the body (P9)–(P10)), the 6×6 solve, travel accelerations and the outputs.
+    /// `AFTER_JUMP`: the mass matrix, the drag and the body's positions and velocities are
+    /// those of the last evaluation (none depends on the steer angles or torques): the
+    /// matrix's factor and those outputs are kept.
     #[inline(always)]
-    pub(crate) fn evaluate_loads(&mut self, k: &BodyKinematics) {
+    pub(crate) fn evaluate_loads<const AFTER_JUMP: bool>(&mut self, k: &BodyKinematics) {
         let m_s = self.params.sprung_mass_kg;
         let st = &self.state;
         let BodyKinematics {
@@ -1530,20 +1581,29 @@ impl Plant {
 
         rhs_r += r.tmul_v(sum_mj_w - omega_w.cross(sum_h_yw));
 
-        // Aerodynamic drag along the heading at the centre of pressure.
+        // Aerodynamic drag along the heading at the centre of pressure (after a jump: the
+        // velocities have not moved, the last evaluation's drag).
         let (sp, cp) = (trig.sp, trig.cp);
         let x_h = V3::new(cp, sp, 0.0);
-        let v_cp = v + r.mul_v(w_b.cross(self.cp_offset));
-        let u_a = v_cp.dot(x_h);
-        let aero = &self.params.aero;
-        let f_d = 0.5 * aero.air_density_kg_per_m3 * aero.drag_area_m2 * u_a * u_a.abs();
+        let (f_d, u_a) = if AFTER_JUMP {
+            (self.outputs.body.drag_force_n, 0.0)
+        } else {
+            let v_cp = v + r.mul_v(w_b.cross(self.cp_offset));
+            let u_a = v_cp.dot(x_h);
+            let aero = &self.params.aero;
+            let f_d = 0.5 * aero.air_density_kg_per_m3 * aero.drag_area_m2 * u_a * u_a.abs();
+            (f_d, u_a)
+        };
         let fa_b = r.tmul_v(x_h * (-f_d));
         rhs_t += fa_b;
         rhs_r += self.cp_offset.cross(fa_b);
 
-        // (P10) the 6×6 articulated mass matrix [[A, B], [Bᵀ, D]], factored.
-        self.mass
-            .factor(&self.e_n_const, &self.nn_const, inertia, sum_m_rho, sum_sym);
+        // (P10) the 6×6 articulated mass matrix [[A, B], [Bᵀ, D]], factored (after a jump:
+        // unchanged, the last evaluation's factor).
+        if !AFTER_JUMP {
+            self.mass
+                .factor(&self.e_n_const, &self.nn_const, inertia, sum_m_rho, sum_sym);
+        }
         let mut x = [rhs_t.x, rhs_t.y, rhs_t.z, rhs_r.x, rhs_r.y, rhs_r.z];
         if self.mass.ok {
             substitute_spd6(&self.mass.l, &self.mass.inv_d, &mut x);
@@ -1571,12 +1631,20 @@ impl Plant {
         // Σ m c_j = ω (ω·Σ m ρ) − |ω|² Σ m ρ + 2 ω × Σ m ṡ e.
         let sum_m_cj = w_b * w_b.dot(sum_m_rho) - sum_m_rho * ww + w_b.cross(sum_m_sd_e) * 2.0;
         let cg_acc_b = acc_v * self.total_mass + acc_w.cross(sum_m_rho) + sum_m_cj + sum_m_sdd_e;
-        let cg_acc = r.mul_v(cg_acc_b);
         let inv_m = 1.0 / self.total_mass;
+        let cg_acc = r.mul_v(cg_acc_b) * inv_m;
+        let ax = cg_acc.dot(x_h);
+        let ay = -sp * cg_acc.x + cp * cg_acc.y;
+        if AFTER_JUMP {
+            // Positions and velocities have not moved: of the body outputs only the
+            // accelerations change.
+            let b = &mut self.outputs.body;
+            (b.ax_mps2, b.ay_mps2, b.az_mps2) = (ax, ay, cg_acc.z);
+            return;
+        }
         // Σ m w_j = M p + R Σ m ρ and Σ m V_j = M V + R (ω × Σ m ρ + Σ m ṡ e).
         let cg_pos = pos + r.mul_v(sum_m_rho) * inv_m;
         let cg_vel = v + r.mul_v(w_b.cross(sum_m_rho) + sum_m_sd_e) * inv_m;
-        let cg_acc = cg_acc * inv_m;
         let u = cg_vel.dot(x_h);
         let vv = cg_vel.x * -sp + cg_vel.y * cp;
         let (sf, cf) = (trig.sf, trig.cf);
@@ -1597,8 +1665,8 @@ impl Plant {
             v_mps: vv,
             r_radps: yaw_rate,
             beta_rad: if u != 0.0 { (vv / u).atan() } else { 0.0 },
-            ax_mps2: cg_acc.dot(x_h),
-            ay_mps2: -sp * cg_acc.x + cp * cg_acc.y,
+            ax_mps2: ax,
+            ay_mps2: ay,
             az_mps2: cg_acc.z,
             sprung_velocity_mps: v.to_array(),
             angular_velocity_body_radps: w_b.to_array(),
@@ -1741,11 +1809,44 @@ impl TireSet {
 }
 
 /// Pass 2 of the evaluation: the tire model, forces and slopes from one call, given tan α'.
+/// `AFTER_JUMP`: only where the input changed (see [`Plant::tire_pass`]).
 #[inline(always)]
-fn tire_pass<T: TireModel>(tires: &[T], wheels: &[WheelState], scratch: &mut [Scratch]) {
+fn tire_pass<T: TireModel, const AFTER_JUMP: bool>(
+    tires: &[T],
+    wheels: &[WheelState],
+    scratch: &mut [Scratch],
+) {
     for ((tire, ws), sc) in tires.iter().zip(wheels.iter()).zip(scratch.iter_mut()) {
-        sc.tire = tire.forces_and_stiffness(&sc.tin, ws.tan_alpha);
+        if !AFTER_JUMP || !same_bits(&sc.tin, &sc.tin_before_jump) {
+            sc.tire = tire.forces_and_stiffness(&sc.tin, ws.tan_alpha);
+        }
     }
+}
+
+/// The wheel outputs of the delivered torque: the torque, the motor's shaft power and the
+/// reducer's loss \[W\] (at the reducer efficiency η: P_shaft = P_wheel/η motoring,
+/// η P_wheel regenerating).
+#[inline(always)]
+fn motor_outputs(c: &WheelConst, ws: &WheelState, out: &mut WheelOutput) {
+    let pw = ws.torque_nm * ws.omega_radps;
+    let ps_w = if pw >= 0.0 {
+        pw * c.inv_efficiency
+    } else {
+        pw * c.motor.reducer_efficiency
+    };
+    out.torque_nm = ws.torque_nm;
+    out.motor_shaft_power_w = ps_w;
+    out.reducer_loss_w = ps_w - pw;
+}
+
+/// Whether two tire inputs are equal to the bit (so that a model gives the same result for
+/// both; `==` would take −0 for +0 and never a NaN for itself).
+#[inline(always)]
+fn same_bits(a: &TireInput, b: &TireInput) -> bool {
+    let bits = |t: &TireInput| {
+        [t.fz_n, t.kappa, t.alpha_rad, t.gamma_rad, t.vx_mps, t.mu].map(f64::to_bits)
+    };
+    bits(a) == bits(b)
 }
 
 /// What drives a wheel's spin besides the tire force: torque (motor + rolling resistance)
@@ -1812,5 +1913,97 @@ fn lag_mean_factor(h: f64, tau: f64) -> f64 {
         1.0 - tau / h * (-(-h / tau).exp_m1())
     } else {
         1.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::examples;
+
+    /// The car with lag-free steering and motors on `tire` (its own linear tire for `None`,
+    /// a UA tire on the rear axle only for a mixed set), half a second into a driven turn.
+    fn turning_lag_free_car(tire: Option<&str>, mixed: bool) -> Plant {
+        let mut p = examples::car_2axle();
+        if let Some(name) = tire {
+            let t = multiaxle_tire::builtin(name).unwrap();
+            let axles = if mixed { 1 } else { 0 };
+            p.axles
+                .iter_mut()
+                .skip(axles)
+                .for_each(|a| a.tire = t.clone());
+        }
+        p.steering.actuator_time_constant_s = None;
+        for a in p.axles.iter_mut() {
+            a.motors.iter_mut().for_each(|m| m.time_constant_s = 0.0);
+        }
+        let mut plant = Plant::new(p).unwrap();
+        plant.set_forward_speed(70.0 / 3.6);
+        let mut input = PlantInputs::zeros(plant.wheel_count());
+        for k in 0..((0.5 / plant.step_s()).round() as usize) {
+            let t = k as f64 * plant.step_s();
+            input.steer_rad = 0.03 * (t / 0.2).min(1.0);
+            for (j, tq) in input.wheel_torque_nm.iter_mut().enumerate() {
+                *tq = 20.0 + 2.0 * j as f64 + 10.0 * t;
+            }
+            plant.step(&input).unwrap();
+        }
+        plant
+    }
+
+    /// Everything an evaluation leaves for the outputs and the next step, as text (Debug
+    /// prints every f64 so that it reads back to the same bits).
+    fn evaluation_record(p: &Plant) -> String {
+        let scratch: Vec<Scratch> = p
+            .scratch
+            .iter()
+            .map(|s| Scratch {
+                tin_before_jump: TireInput::default(),
+                ..*s
+            })
+            .collect();
+        format!(
+            "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
+            p.outputs, p.state, scratch, p.acc_v, p.acc_w, p.dv_prev, p.acc_w_prev, p.rot
+        )
+    }
+
+    /// The re-evaluation after a jump of the lag-free actuators gives what the full one
+    /// gives, bit for bit: with the steer angle and the torques jumping, each alone, and
+    /// with a linear, a UA and two mixed tire sets (the Magic Formula tires are one).
+    #[test]
+    fn actuator_jump_reevaluation_matches_the_full_one() {
+        let sets = [
+            (None, false),
+            (Some("car-ua"), false),
+            (Some("heavy-mf52"), false),
+            (Some("car-ua"), true),
+        ];
+        for (tire, mixed) in sets {
+            for (steer, torque) in [(true, true), (false, true), (true, false)] {
+                let mut a = turning_lag_free_car(tire, mixed);
+                if steer {
+                    a.state.steer_rad += 0.01;
+                }
+                if torque {
+                    a.state.wheels[1].torque_nm -= 25.0;
+                    a.state.wheels[2].torque_nm += 5.0;
+                }
+                let mut b = a.clone();
+                a.reevaluate_after_actuator_jump();
+                b.reevaluate_after_jump();
+                let what = format!("{tire:?} mixed {mixed}, steer {steer}, torque {torque}");
+                assert!(
+                    evaluation_record(&a) == evaluation_record(&b),
+                    "{what}: the records differ"
+                );
+                // The outputs differ from those before the jump (the test sees a change).
+                let before = turning_lag_free_car(tire, mixed);
+                assert!(
+                    format!("{:?}", a.outputs) != format!("{:?}", before.outputs),
+                    "{what}"
+                );
+            }
+        }
     }
 }
