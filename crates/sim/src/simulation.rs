@@ -603,7 +603,8 @@ impl<R: Recorder> Simulation<R> {
         if let Some(reason) = implausible_state(b, lateral_error) {
             return failed(FailureKind::NonFinite, reason);
         }
-        if judges_sideslip(b.u_mps, b.v_mps) && b.beta_rad.abs() > SPIN_SIDESLIP_RAD {
+        // The sideslip first: the planar speed (a `hypot` per tick) only matters in a spin.
+        if b.beta_rad.abs() > SPIN_SIDESLIP_RAD && judges_sideslip(b.u_mps, b.v_mps) {
             let reason = format!("the vehicle spun: |β| = {:.2} rad", b.beta_rad.abs());
             return failed(FailureKind::Spin, reason);
         }
