@@ -1110,11 +1110,12 @@ impl Plant {
     /// results bit for bit, without repeating what the jump leaves unchanged. The body angles'
     /// sines and cosines, the rotation and the mass matrix's factor are those of the last
     /// evaluation; a wheel the jump did not turn (unsteered, or the steer angle unchanged)
-    /// keeps its kinematics and tire input, updating only its torque outputs; a tire whose
-    /// input is unchanged to the bit keeps its forces (the model is a function of its input
-    /// and tan α', which does not jump), and its load laws when the load is unchanged. In a
-    /// car with lag-free actuators this runs at every controller sample: the full repeat
-    /// cost 7 % of its run.
+    /// keeps its kinematics and tire input, updating only its torque outputs, and a turned
+    /// one keeps its centre, centre velocity and load ([`Plant::turned_wheel_kinematics`]);
+    /// a tire whose input is unchanged to the bit keeps its forces (the model is a function
+    /// of its input and tan α', which does not jump), and its load laws when the load is
+    /// unchanged. In a car with lag-free actuators this runs at every controller sample: the
+    /// full repeat cost 7 % of its run.
     #[cold]
     #[inline(never)]
     fn reevaluate_after_actuator_jump(&mut self) {
@@ -1225,8 +1226,8 @@ impl Plant {
 
     /// The first part of the evaluation: body rotation and pass 1 per wheel, kinematics
     /// (P2)–(P5) and the tire inputs. Returns the body quantities the last part needs.
-    /// `AFTER_JUMP`: the body angles are those of the last evaluation (see
-    /// [`Plant::evaluate_as`]).
+    /// `AFTER_JUMP`: the body angles are those of the last evaluation and pass 1 is
+    /// [`Plant::turned_wheel_kinematics`] (see [`Plant::evaluate_as`]).
     #[inline(always)]
     pub(crate) fn evaluate_kinematics<const AFTER_JUMP: bool>(&mut self) -> BodyKinematics {
         let g = self.params.gravity_mps2;
@@ -1289,6 +1290,18 @@ impl Plant {
             (col0.x * inv_nh, col0.y * inv_nh, col1)
         };
 
+        if AFTER_JUMP {
+            self.turned_wheel_kinematics(steer_moved, omega_w, col0, col1);
+            return BodyKinematics {
+                trig,
+                r,
+                w_b,
+                omega_w,
+                v,
+                pos,
+                g_b,
+            };
+        }
         // Pass 1, per wheel: kinematics (P2)–(P5) and the tire input. The passes are split
         // so that each loop body stays small (no register spills around the tire model).
         for (((c, ws), sc), out) in self
@@ -1298,12 +1311,6 @@ impl Plant {
             .zip(self.scratch.iter_mut())
             .zip(self.outputs.wheels.iter_mut())
         {
-            if AFTER_JUMP && !(c.steered && steer_moved) {
-                // A wheel the jump did not turn: only its torque moved, everything else of
-                // the pass is the last evaluation's.
-                motor_outputs(c, ws, out);
-                continue;
-            }
             // (P2) kinematics of the wheel centre.
             // e = (0, e_y, e_z) (P1).
             let rho = V3::new(
@@ -1412,6 +1419,60 @@ impl Plant {
             v,
             pos,
             g_b,
+        }
+    }
+
+    /// Pass 1 of [`Plant::evaluate_kinematics`] after a jump of the lag-free actuators: a wheel
+    /// the jump did not turn (unsteered, or the steer angle unchanged) keeps everything but
+    /// its torque outputs; a turned wheel keeps its centre, centre velocity and load and
+    /// takes its new heading (P4), slip kinematics (P5) and tire input. The same operations
+    /// on the same operands as the full pass (the unit test compares the two).
+    #[inline(always)]
+    fn turned_wheel_kinematics(&mut self, steer_moved: bool, omega_w: V3, col0: V3, col1: V3) {
+        for (((c, ws), sc), out) in self
+            .wc
+            .iter()
+            .zip(self.state.wheels.iter())
+            .zip(self.scratch.iter_mut())
+            .zip(self.outputs.wheels.iter_mut())
+        {
+            motor_outputs(c, ws, out);
+            if !(c.steered && steer_moved) {
+                continue;
+            }
+            let [vw_x, vw_y, _] = out.centre_velocity_mps;
+            let zc = sc.zc;
+            // (P4) the steered heading, (P5) the slip kinematics, as in the full pass.
+            let (cd, sd) = (sc.steer_cos, sc.steer_sin);
+            let xw = col0 * cd + col1 * sd;
+            let inv_nh = 1.0 / (xw.x * xw.x + xw.y * xw.y).sqrt();
+            let (xtx, xty, yw) = (xw.x * inv_nh, xw.y * inv_nh, col1 * cd - col0 * sd);
+            let (gx, gy) = (-zc * yw.y, zc * yw.x);
+            let vcx = vw_x - omega_w.y * zc;
+            let vcy = vw_y + omega_w.x * zc;
+            let vx = vcx * xtx + vcy * xty;
+            let vy = vcy * xtx - vcx * xty;
+            let r_g = -(gx * xtx + gy * xty);
+            let g_y = gy * xtx - gx * xty;
+            sc.v_tire = (vx, vy);
+            sc.xt = (xtx, xty);
+            sc.yw = yw;
+            sc.r_g = r_g;
+            sc.g_y = g_y;
+            let gamma = if c.has_camber {
+                yw.z + c.gamma_static + c.gamma_gain * ws.travel_m
+            } else {
+                yw.z
+            };
+            sc.tin.gamma_rad = gamma;
+            sc.tin.vx_mps = vx;
+            out.vx_mps = vx;
+            out.slip_velocity_x_mps = vx - ws.omega_radps * r_g;
+            out.slip_velocity_y_mps = vy + ws.omega_radps * g_y;
+            out.radius_m = r_g;
+            out.steer_rad = sc.steer_angle;
+            out.axle_direction = yw.to_array();
+            out.gamma_rad = gamma;
         }
     }
 
