@@ -5,7 +5,9 @@
 #
 #   scripts/same-outputs.sh BASE_REV [CONTROLLER ...]
 #
-# Default controllers: edrive mdrive edrive-wls both. Exit 0 when everything is identical,
+# Default controllers: edrive mdrive edrive-wls both. VEHICLES (default: paper-8x8 car-2axle)
+# are the vehicles every scenario runs on (the car takes paths the 8-axle vehicle never does,
+# such as lag-free actuators). Exit 0 when everything is identical,
 # 1 with the differing files listed otherwise. Temporary builds live in a temp dir that is
 # removed on exit; with $SAME_OUTPUTS_CACHE set, the base checkout and its build are kept
 # there (one folder per revision) and reused by the next call.
@@ -46,17 +48,20 @@ run_both() {
   "$new" "$@" --out "$work/new/$name" >/dev/null
 }
 
-for scenario in scenarios/*.toml; do
-  stem=$(basename "$scenario" .toml)
-  for c in "${controllers[@]}"; do
-    run_both "$stem-$c" simulate "$scenario" --controller "$c"
+read -r -a vehicles <<<"${VEHICLES:-paper-8x8 car-2axle}"
+for vehicle in "${vehicles[@]}"; do
+  for scenario in scenarios/*.toml; do
+    stem=$(basename "$scenario" .toml)
+    for c in "${controllers[@]}"; do
+      run_both "$vehicle-$stem-$c" simulate "$scenario" --vehicle "$vehicle" --controller "$c"
+    done
   done
 done
 run_both paper paper
 
 if diff -r -q "$work/old" "$work/new"; then
   n=$(find "$work/new" -type f | wc -l)
-  echo "identical: $n files (${#controllers[@]} controllers × $(ls scenarios/*.toml | wc -l) scenarios + paper)"
+  echo "identical: $n files (${#vehicles[@]} vehicles × ${#controllers[@]} controllers × $(ls scenarios/*.toml | wc -l) scenarios + paper)"
 else
   echo "outputs differ from $base (files listed above)" >&2
   exit 1

@@ -389,6 +389,22 @@ mod tests {
         .unwrap();
         root.draw(&PathElement::new(vec![(1, 1)], TRANSPARENT))
             .unwrap();
+        root.draw(&Circle::new((1, 1), 2, TRANSPARENT.filled()))
+            .unwrap();
+        root.draw(&Polygon::new(vec![(0, 0), (1, 1), (0, 1)], TRANSPARENT))
+            .unwrap();
+        let hidden = TextStyle::from(("sans-serif", 9).into_font()).color(&TRANSPARENT);
+        root.draw_text("hidden", &hidden, (0, 0)).unwrap();
+        // Lines of several widths and opacities, a transparent one skipped.
+        for (width, color) in [(1, BLACK.mix(1.0)), (3, t.mix(0.25)), (2, TRANSPARENT)] {
+            root.draw(&PathElement::new(
+                vec![(-7, 3), (8, -9)],
+                ShapeStyle::from(&color).stroke_width(width),
+            ))
+            .unwrap();
+        }
+        root.draw(&Rectangle::new([(1, 2), (3, 4)], t.mix(0.0).filled()))
+            .unwrap();
         root.draw(&Polygon::new(vec![(0, 0), (9, 3), (-4, 8)], t.mix(0.3)))
             .unwrap();
         root.draw_pixel((3, 4), &BLACK).unwrap();
@@ -424,6 +440,69 @@ mod tests {
         root.present().unwrap();
     }
 
+    /// A whole chart as `crate::plot` draws one: caption, mesh with axis labels, a solid,
+    /// a dashed and a marker series, a legend on a translucent box.
+    fn draw_chart<DB: DrawingBackend>(backend: DB) {
+        let root = backend.into_drawing_area();
+        root.fill(&WHITE).unwrap();
+        let mut chart = ChartBuilder::on(&root)
+            .caption("(b) Yaw rate & <β>", ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(78)
+            .build_cartesian_2d(-1.0..14.0, -3.5..2.25)
+            .unwrap();
+        chart
+            .configure_mesh()
+            .x_desc("time [s]")
+            .y_desc("r [deg/s]")
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .unwrap();
+        let wave: Vec<(f64, f64)> = (0..300)
+            .map(|i| (0.05 * f64::from(i), (0.3 * f64::from(i)).sin() * 3.0))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(
+                wave.clone(),
+                ShapeStyle::from(&RED).stroke_width(2),
+            ))
+            .unwrap()
+            .label("r")
+            .legend(|(x, y)| {
+                PathElement::new(
+                    vec![(x, y), (x + 20, y)],
+                    ShapeStyle::from(&RED).stroke_width(3),
+                )
+            });
+        chart
+            .draw_series(DashedLineSeries::new(
+                wave.iter().map(|&(x, y)| (x, 0.5 * y)),
+                8,
+                5,
+                ShapeStyle::from(&BLUE).stroke_width(2),
+            ))
+            .unwrap()
+            .label("reference r_d");
+        chart
+            .draw_series(
+                wave.iter()
+                    .step_by(25)
+                    .map(|&p| Circle::new(p, 4, GREEN.filled())),
+            )
+            .unwrap()
+            .label("points")
+            .legend(|(x, y)| Circle::new((x + 10, y), 4, GREEN.filled()));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(180, 180, 180))
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()
+            .unwrap();
+        root.present().unwrap();
+    }
+
     /// Both backends' documents of [`draw_everything`], and of a whole chart with a legend.
     #[test]
     fn the_document_is_plotters_own() {
@@ -431,6 +510,14 @@ mod tests {
         draw_everything(SvgString::new(&mut ours, (640, 480)));
         draw_everything(SVGBackend::with_string(&mut theirs, (640, 480)));
         assert!(ours.len() > 2000, "{ours}");
+        assert_eq!(ours, theirs);
+        let (mut ours, mut theirs) = (String::new(), String::new());
+        draw_chart(SvgString::new(&mut ours, (900, 460)));
+        draw_chart(SVGBackend::with_string(&mut theirs, (900, 460)));
+        assert!(
+            ours.contains("<polyline") && ours.contains("<circle"),
+            "{ours}"
+        );
         assert_eq!(ours, theirs);
     }
 
