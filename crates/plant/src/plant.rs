@@ -865,7 +865,15 @@ impl Plant {
             }
         }
         if jump {
-            self.reevaluate_after_actuator_jump();
+            #[cfg(test)]
+            let full = jump_reuse::FORCE_FULL.with(|f| f.get());
+            #[cfg(not(test))]
+            let full = false;
+            if full {
+                self.reevaluate_after_jump();
+            } else {
+                self.reevaluate_after_actuator_jump();
+            }
         }
         let (c0, c1) = if second_order && self.history_valid {
             (1.5, -0.5)
@@ -1095,8 +1103,8 @@ impl Plant {
     /// (a lag-free actuator's step, a new road). The tire forces turn with the wheels, so accelerations and
     /// tire-frame slip velocities jump; extrapolating across the jump would cost an O(h)
     /// error. The multistep history is shifted by the jump instead, so that only the smooth
-    /// part of the motion is extrapolated. Rare (at a lag-free actuator's new command), so kept
-    /// out of the step's code.
+    /// part of the motion is extrapolated. Used for a new road (a lag-free actuator's jump
+    /// takes [`Plant::reevaluate_after_actuator_jump`]), so kept out of the step's code.
     #[cold]
     #[inline(never)]
     fn reevaluate_after_jump(&mut self) {
@@ -1119,6 +1127,13 @@ impl Plant {
     #[cold]
     #[inline(never)]
     fn reevaluate_after_actuator_jump(&mut self) {
+        // The caches are those of the last evaluation: it must be of this very state (every
+        // method that changes the state or the parameters ends with a full evaluation).
+        debug_assert_eq!(
+            self.outputs.time_s.to_bits(),
+            self.state.time_s.to_bits(),
+            "the last evaluation is not of the current state"
+        );
         for s in self.scratch.iter_mut() {
             s.tin_before_jump = s.tin;
         }
@@ -1646,8 +1661,10 @@ impl Plant {
         // velocities have not moved, the last evaluation's drag).
         let (sp, cp) = (trig.sp, trig.cp);
         let x_h = V3::new(cp, sp, 0.0);
+        // After a jump `u_a` is not needed: the drag power is an output the jump path leaves
+        // as it is (it returns before the outputs are written).
         let (f_d, u_a) = if AFTER_JUMP {
-            (self.outputs.body.drag_force_n, 0.0)
+            (self.outputs.body.drag_force_n, f64::NAN)
         } else {
             let v_cp = v + r.mul_v(w_b.cross(self.cp_offset));
             let u_a = v_cp.dot(x_h);
@@ -1904,8 +1921,17 @@ fn motor_outputs(c: &WheelConst, ws: &WheelState, out: &mut WheelOutput) {
 /// both; `==` would take −0 for +0 and never a NaN for itself).
 #[inline(always)]
 fn same_bits(a: &TireInput, b: &TireInput) -> bool {
-    let bits = |t: &TireInput| {
-        [t.fz_n, t.kappa, t.alpha_rad, t.gamma_rad, t.vx_mps, t.mu].map(f64::to_bits)
+    // Destructured whole, so that a field added to the input fails to compile here until
+    // it is compared too.
+    let bits = |&TireInput {
+                    fz_n,
+                    kappa,
+                    alpha_rad,
+                    gamma_rad,
+                    vx_mps,
+                    mu,
+                }: &TireInput| {
+        [fz_n, kappa, alpha_rad, gamma_rad, vx_mps, mu].map(f64::to_bits)
     };
     bits(a) == bits(b)
 }
@@ -2066,5 +2092,195 @@ mod tests {
                 );
             }
         }
+    }
+}
+
+/// The re-evaluation after a lag-free actuator's jump that keeps what the jump leaves
+/// (`reevaluate_after_actuator_jump`) against the full one (`reevaluate_after_jump`): two
+/// plants stepped side by side, one with each, over 2000 steps of changing steer and torque
+/// commands (some wheels keeping theirs, the steer angle through +0.0 and −0.0), with motor
+/// faults, a new road, a failed motor, a new speed and a settle on the way, must agree to
+/// the bit in every output, state and history value, on every tire model, both integration
+/// schemes, with camber and anti-roll bars, on the car and the 8-axle vehicle.
+#[cfg(test)]
+mod jump_reuse {
+    use super::*;
+    use crate::examples;
+    use crate::motor::MotorFault;
+    use std::cell::Cell;
+
+    thread_local! {
+        /// Whether `advance` takes the full re-evaluation after a jump (the reference).
+        pub(super) static FORCE_FULL: Cell<bool> = const { Cell::new(false) };
+    }
+
+    fn fiala() -> Tire {
+        let spec = "model = \"fiala\"\nunloaded_radius_m = 0.31\n\
+            vertical_stiffness_n_per_m = 250e3\nvertical_damping_ns_per_m = 100.0\n\
+            rated_load_n = 4500\nrelaxation_length_x_m = 0.12\nrelaxation_length_y_m = 0.25\n\
+            rolling_resistance = 0.012\ncslip = 9e4\ncalpha = 7e4\numin = 0.7\numax = 0.9\n\
+            r2_m = 0.05\ncalpha_load_exponent = 0.7\ncslip_load_exponent = 0.9\n";
+        toml::from_str::<multiaxle_tire::TireSpec>(spec)
+            .unwrap()
+            .build(std::path::Path::new("."))
+            .unwrap()
+    }
+
+    fn tire(name: &str) -> Tire {
+        match name {
+            "fiala" => fiala(),
+            "car" => examples::car_tire(),
+            n => multiaxle_tire::builtin(n).unwrap(),
+        }
+    }
+
+    /// The car with lag-free steering and motors (`extras`: anti-roll bars and camber).
+    fn car(front: &str, rear: &str, euler: bool, extras: bool) -> PlantParams {
+        let mut p = examples::car_2axle();
+        p.axles[0].tire = tire(front);
+        p.axles[1].tire = tire(rear);
+        p.steering.actuator_time_constant_s = None;
+        for a in p.axles.iter_mut() {
+            a.motors.iter_mut().for_each(|m| m.time_constant_s = 0.0);
+            if extras {
+                a.anti_roll_stiffness_nm_per_rad = 20e3;
+                a.static_camber_rad = -0.01;
+                a.camber_gain_rad_per_m = -0.5;
+            }
+        }
+        if euler {
+            p.integration.scheme = IntegrationScheme::SemiImplicitEuler;
+        }
+        p
+    }
+
+    /// The 8-axle vehicle with lag-free steering (and motors).
+    fn eight(lag_free_motors: bool) -> PlantParams {
+        let mut p = examples::paper_8x8();
+        p.steering.actuator_time_constant_s = None;
+        if lag_free_motors {
+            for a in p.axles.iter_mut() {
+                a.motors.iter_mut().for_each(|m| m.time_constant_s = 0.0);
+            }
+        }
+        p
+    }
+
+    fn record(p: &Plant) -> String {
+        format!(
+            "{:?} {:?} {:?} {:?} {:?} {:?}",
+            p.outputs, p.state, p.acc_v, p.acc_w, p.dv_prev, p.acc_w_prev
+        )
+    }
+
+    /// The inputs of step `k` (commands change every 10 steps) and the events before it.
+    fn prepare(plant: &mut Plant, input: &mut PlantInputs, k: usize, torque_scale: f64) {
+        let t = k as f64 * plant.step_s();
+        if k % 10 == 0 {
+            input.steer_rad = 0.03 * (3.0 * t).sin();
+            if k % 40 == 0 {
+                input.steer_rad = if k % 80 == 0 { 0.0 } else { -0.0 };
+            }
+            for (j, tq) in input.wheel_torque_nm.iter_mut().enumerate() {
+                // Some wheels keep their command (no jump there).
+                if (j + k / 10) % 3 != 0 {
+                    *tq = torque_scale * (1.0 + 0.8 * (j as f64 + 5.0 * t).sin());
+                }
+            }
+        }
+        match k {
+            300 => {
+                plant.set_motor_fault(1, Some(MotorFault::Stuck)).unwrap();
+            }
+            500 => {
+                plant
+                    .set_motor_fault(2, Some(MotorFault::Derated { fraction: 0.5 }))
+                    .unwrap();
+            }
+            700 => plant.set_road(Road::SplitMu {
+                x0_m: 0.0,
+                y0_m: 0.3,
+                heading_rad: 0.0,
+                mu_left: 0.3,
+                mu_right: 0.9,
+            }),
+            800 => plant.set_motor_failed(3, true),
+            900 => plant.set_forward_speed(15.0),
+            1000 => {
+                plant.set_motor_fault(1, None).unwrap();
+            }
+            1200 => {
+                plant.settle().unwrap();
+                plant.set_forward_speed(18.0);
+            }
+            _ => {}
+        }
+    }
+
+    /// Steps a plant with the kept-value re-evaluation and one with the full one side by
+    /// side; returns the steps compared.
+    fn compare(what: &str, p: PlantParams, torque_scale: f64) -> usize {
+        let mut plants = [Plant::new(p.clone()).unwrap(), Plant::new(p).unwrap()];
+        let n = plants[0].wheel_count();
+        let mut inputs = [PlantInputs::zeros(n), PlantInputs::zeros(n)];
+        for plant in plants.iter_mut() {
+            plant.set_forward_speed(20.0);
+        }
+        for k in 0..2000usize {
+            let mut records = [String::new(), String::new()];
+            let mut failed = false;
+            for (i, full) in [false, true].into_iter().enumerate() {
+                prepare(&mut plants[i], &mut inputs[i], k, torque_scale);
+                FORCE_FULL.with(|f| f.set(full));
+                let stepped = plants[i].step(&inputs[i]).map(|_| ());
+                FORCE_FULL.with(|f| f.set(false));
+                failed = stepped.is_err();
+                records[i] = match stepped {
+                    Ok(()) => record(&plants[i]),
+                    Err(e) => format!("{e}"),
+                };
+            }
+            assert!(
+                records[0] == records[1],
+                "{what}: step {k} differs\n{}\n{}",
+                records[0],
+                records[1]
+            );
+            if failed {
+                return k;
+            }
+        }
+        2000
+    }
+
+    #[test]
+    fn every_car_tire_set_agrees_with_the_full_reevaluation() {
+        let names = ["car", "fiala", "car-ua", "heavy-mf52"];
+        for f in names {
+            for r in names {
+                for euler in [false, true] {
+                    for extras in [false, true] {
+                        let heavy = f == "heavy-mf52" || r == "heavy-mf52";
+                        let scale = if heavy { 300.0 } else { 60.0 };
+                        let what = format!("car {f}/{r} euler {euler} extras {extras}");
+                        let steps = compare(&what, car(f, r, euler, extras), scale);
+                        assert!(steps > 1500, "{what}: only {steps} steps");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_eight_axle_vehicle_agrees_with_the_full_reevaluation() {
+        assert_eq!(compare("8x8 lag-free steer", eight(false), 1500.0), 2000);
+        assert_eq!(
+            compare("8x8 lag-free steer+motors", eight(true), 1500.0),
+            2000
+        );
+        let mut p = eight(true);
+        let t = multiaxle_tire::builtin("heavy-ua").unwrap();
+        p.axles.iter_mut().for_each(|a| a.tire = t.clone());
+        assert_eq!(compare("8x8 UA lag-free", p, 1500.0), 2000);
     }
 }
