@@ -56,48 +56,62 @@ pub enum Read {
     Wheel(fn(&WheelOutput) -> f64),
 }
 
-/// The time-series channels, in column order: (name with unit, reader).
-pub const CHANNELS: &[(&str, Read)] = &[
-    ("t_s", Read::Body(|s| s.t_s)),
-    ("x_m", Read::Body(|s| s.body.cg_position_m[0])),
-    ("y_m", Read::Body(|s| s.body.cg_position_m[1])),
-    ("psi_rad", Read::Body(|s| s.body.yaw_rad)),
-    ("u_mps", Read::Body(|s| s.body.u_mps)),
-    ("v_mps", Read::Body(|s| s.body.v_mps)),
-    ("yaw_rate_radps", Read::Body(|s| s.body.r_radps)),
-    ("beta_rad", Read::Body(|s| s.body.beta_rad)),
-    ("ay_mps2", Read::Body(|s| s.body.ay_mps2)),
-    ("delta1_rad", Read::Body(|s| s.delta1_command_rad)),
-    (
-        "delta1_delivered_rad",
-        Read::Body(|s| s.delta1_delivered_rad),
-    ),
-    (
-        "yaw_rate_ref_radps",
-        Read::Body(|s| s.control.yaw_rate_ref_radps),
-    ),
-    ("beta_ref_rad", Read::Body(|s| s.control.beta_ref_rad)),
-    ("mz_nm", Read::Body(|s| s.control.mz_nm)),
-    ("mz_ff_nm", Read::Body(|s| s.control.mz_ff_nm)),
-    ("mz_fb_nm", Read::Body(|s| s.control.mz_fb_nm)),
-    ("weight_a", Read::Body(|s| s.control.weight_a)),
-    ("lateral_error_m", Read::Body(|s| s.lateral_error_m)),
-    (
-        "drive_force_demand_n",
-        Read::Body(|s| s.drive_force_demand_n),
-    ),
-    ("fz_n", Read::Wheel(|w| w.fz_n)),
-    ("fx_n", Read::Wheel(|w| w.fx_n)),
-    ("fy_n", Read::Wheel(|w| w.fy_n)),
-    ("torque_nm", Read::Wheel(|w| w.torque_nm)),
-    ("omega_radps", Read::Wheel(|w| w.omega_radps)),
-    ("kappa", Read::Wheel(|w| w.kappa)),
-    ("alpha_rad", Read::Wheel(|w| w.alpha_rad)),
-    ("steer_rad", Read::Wheel(|w| w.steer_rad)),
-    ("roll_rad", Read::Body(|s| s.body.roll_rad)),
-    ("pitch_rad", Read::Body(|s| s.body.pitch_rad)),
-    ("camber_rad", Read::Wheel(|w| w.gamma_rad)),
-];
+/// Defines [`CHANNELS`] and the writer of a whole row ([`Signals::write_row`]) from one list,
+/// so that the two cannot drift apart: the table holds a reader per channel for code that
+/// looks channels up, the writer reads the same fields in the same order without a call
+/// through a pointer per value (a row of the 8-axle vehicle is 165 values, one every output
+/// period; the calls through the table cost the run as much again as the values).
+macro_rules! channels {
+    ($($name:literal : $kind:ident |$v:ident| $read:expr,)*) => {
+        /// The time-series channels, in column order: (name with unit, reader).
+        pub const CHANNELS: &[(&str, Read)] = &[$(($name, Read::$kind(|$v| $read))),*];
+
+        /// Appends the values of `s`, in the order of [`CHANNELS`].
+        fn write_channels(s: &Signals, row: &mut Vec<f64>) {
+            $(channels!(@push $kind s row |$v| $read);)*
+        }
+    };
+    (@push Body $s:ident $row:ident |$v:ident| $read:expr) => {{
+        let $v = $s;
+        $row.push($read);
+    }};
+    (@push Wheel $s:ident $row:ident |$v:ident| $read:expr) => {
+        $row.extend($s.wheels.iter().map(|$v| $read))
+    };
+}
+
+channels! {
+    "t_s": Body |s| s.t_s,
+    "x_m": Body |s| s.body.cg_position_m[0],
+    "y_m": Body |s| s.body.cg_position_m[1],
+    "psi_rad": Body |s| s.body.yaw_rad,
+    "u_mps": Body |s| s.body.u_mps,
+    "v_mps": Body |s| s.body.v_mps,
+    "yaw_rate_radps": Body |s| s.body.r_radps,
+    "beta_rad": Body |s| s.body.beta_rad,
+    "ay_mps2": Body |s| s.body.ay_mps2,
+    "delta1_rad": Body |s| s.delta1_command_rad,
+    "delta1_delivered_rad": Body |s| s.delta1_delivered_rad,
+    "yaw_rate_ref_radps": Body |s| s.control.yaw_rate_ref_radps,
+    "beta_ref_rad": Body |s| s.control.beta_ref_rad,
+    "mz_nm": Body |s| s.control.mz_nm,
+    "mz_ff_nm": Body |s| s.control.mz_ff_nm,
+    "mz_fb_nm": Body |s| s.control.mz_fb_nm,
+    "weight_a": Body |s| s.control.weight_a,
+    "lateral_error_m": Body |s| s.lateral_error_m,
+    "drive_force_demand_n": Body |s| s.drive_force_demand_n,
+    "fz_n": Wheel |w| w.fz_n,
+    "fx_n": Wheel |w| w.fx_n,
+    "fy_n": Wheel |w| w.fy_n,
+    "torque_nm": Wheel |w| w.torque_nm,
+    "omega_radps": Wheel |w| w.omega_radps,
+    "kappa": Wheel |w| w.kappa,
+    "alpha_rad": Wheel |w| w.alpha_rad,
+    "steer_rad": Wheel |w| w.steer_rad,
+    "roll_rad": Body |s| s.body.roll_rad,
+    "pitch_rad": Body |s| s.body.pitch_rad,
+    "camber_rad": Wheel |w| w.gamma_rad,
+}
 
 /// Wheel suffix: `1l`, `1r`, `2l`, … for wheel index `i` (axle from the front, then side).
 pub fn wheel_label(i: usize) -> String {
@@ -121,12 +135,8 @@ pub fn columns(wheels: usize) -> Vec<String> {
 impl Signals<'_> {
     /// Appends this instant's values to `row`, in the order of [`columns`].
     pub fn write_row(&self, row: &mut Vec<f64>) {
-        for (_, read) in CHANNELS {
-            match read {
-                Read::Body(f) => row.push(f(self)),
-                Read::Wheel(f) => row.extend(self.wheels.iter().map(f)),
-            }
-        }
+        row.reserve(CHANNELS.len() + CHANNELS.len() * self.wheels.len());
+        write_channels(self, row);
     }
 
     /// This instant's values as (column name, value) pairs, in the order of [`columns`].
@@ -134,5 +144,82 @@ impl Signals<'_> {
         let mut row = Vec::new();
         self.write_row(&mut row);
         columns(self.wheels.len()).into_iter().zip(row).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The row written directly holds, value for value, what the table's readers read, on
+    /// an instant whose every field differs (so that a reader of the wrong field shows).
+    #[test]
+    fn the_row_is_what_the_table_reads() {
+        let mut next = 0.0;
+        let mut distinct = || {
+            next += 1.25;
+            next
+        };
+        let body = BodyOutput {
+            cg_position_m: [distinct(), distinct(), distinct()],
+            yaw_rad: distinct(),
+            u_mps: distinct(),
+            v_mps: distinct(),
+            r_radps: distinct(),
+            beta_rad: distinct(),
+            ay_mps2: distinct(),
+            roll_rad: distinct(),
+            pitch_rad: distinct(),
+            ..BodyOutput::default()
+        };
+        let wheels: Vec<WheelOutput> = (0..6)
+            .map(|_| WheelOutput {
+                fz_n: distinct(),
+                fx_n: distinct(),
+                fy_n: distinct(),
+                torque_nm: distinct(),
+                omega_radps: distinct(),
+                kappa: distinct(),
+                alpha_rad: distinct(),
+                steer_rad: distinct(),
+                gamma_rad: distinct(),
+                ..WheelOutput::default()
+            })
+            .collect();
+        let s = Signals {
+            t_s: distinct(),
+            body: &body,
+            wheels: &wheels,
+            delta1_command_rad: distinct(),
+            delta1_delivered_rad: distinct(),
+            control: ControlSignals {
+                beta_ref_rad: distinct(),
+                yaw_rate_ref_radps: distinct(),
+                mz_nm: distinct(),
+                mz_ff_nm: distinct(),
+                mz_fb_nm: distinct(),
+                weight_a: distinct(),
+            },
+            lateral_error_m: distinct(),
+            drive_force_demand_n: distinct(),
+        };
+        let mut by_table = Vec::new();
+        for (_, read) in CHANNELS {
+            match read {
+                Read::Body(f) => by_table.push(f(&s)),
+                Read::Wheel(f) => by_table.extend(wheels.iter().map(f)),
+            }
+        }
+        let mut row = vec![-1.0];
+        s.write_row(&mut row);
+        assert_eq!(row[0], -1.0, "appended, not overwritten");
+        assert_eq!(row[1..], by_table[..]);
+        assert_eq!(row.len() - 1, columns(wheels.len()).len());
+        // Every field the channels read is one of the distinct values, and no two
+        // channels read the same field.
+        let mut sorted = by_table.clone();
+        sorted.sort_by(f64::total_cmp);
+        sorted.dedup();
+        assert_eq!(sorted.len(), by_table.len());
     }
 }
