@@ -198,11 +198,21 @@ enum Beside<'scope, T> {
 /// files are the same either way, only later).
 fn beside<'scope, T: Send + 'scope>(
     s: &'scope std::thread::Scope<'scope, '_>,
-    work: &'scope (impl Fn() -> T + Sync),
+    work: impl FnOnce() -> T + Send + 'scope,
 ) -> Beside<'scope, T> {
-    match std::thread::Builder::new().spawn_scoped(s, work) {
+    // Shared with the thread, so that the work is still here if the thread cannot start.
+    let slot = std::sync::Arc::new(std::sync::Mutex::new(Some(work)));
+    let theirs = std::sync::Arc::clone(&slot);
+    let take = |slot: &std::sync::Mutex<Option<_>>| {
+        slot.lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take()
+            .expect("the work is taken once")
+    };
+    let started = std::thread::Builder::new().spawn_scoped(s, move || take(&theirs)());
+    match started {
         Ok(handle) => Beside::Thread(handle),
-        Err(_) => Beside::Done(work()),
+        Err(_) => Beside::Done(take(&slot)()),
     }
 }
 
@@ -236,11 +246,9 @@ fn simulate_both(
     use multiaxle_report::run_outputs::{run_files, run_plots};
     // The two tables and the plots are formatted on three threads (the CSV text is most of
     // the work); each file's sync starts as it is written. The order of the list is fixed.
-    let e_tables = || write_staged(job.staged, run_files(&e, "edrive"));
-    let m_tables = || write_staged(job.staged, run_files(&m, "mdrive"));
     let (e_files, m_files, plots) = std::thread::scope(|s| {
-        let e_files = beside(s, &e_tables);
-        let m_files = beside(s, &m_tables);
+        let e_files = beside(s, || write_staged(job.staged, run_files(&e, "edrive")));
+        let m_files = beside(s, || write_staged(job.staged, run_files(&m, "mdrive")));
         let runs = [("E-drive", &e), ("M-drive", &m)];
         let plots =
             run_plots(job.staged.target(), &runs, job.sc).and_then(|p| write_staged(job.staged, p));
@@ -307,16 +315,21 @@ fn simulate_one(
         wear,
         metric_samples,
     };
-    // The wear table is written on a second thread while this one draws the plots; each
-    // file's sync starts as it is written. The order of the list is fixed.
-    let wear_table = || job.staged.write(&wear_name, wear_csv(&r.wear).as_bytes());
-    let (wear, plots) = std::thread::scope(|s| {
-        let wear = beside(s, &wear_table);
+    // A second thread waits for the CSV's last rows and starts its last sync, then writes
+    // the wear table, while this one draws the plots; each file's sync starts as it is
+    // written. The order of the list is fixed.
+    let tables = || {
+        let series = csv.join().and_then(|file| job.staged.finish(file));
+        let wear = job.staged.write(&wear_name, wear_csv(&r.wear).as_bytes());
+        (series, wear)
+    };
+    let ((series, wear), plots) = std::thread::scope(|s| {
+        let tables = beside(s, tables);
         let plots = run_plots(job.staged.target(), &[(kind.name(), &r)], job.sc)
             .and_then(|p| write_staged(job.staged, p));
-        (wear.join(), plots)
+        (tables.join(), plots)
     });
-    written.push(job.staged.finish(csv.join()?)?);
+    written.push(series?);
     written.push(wear?);
     written.extend(plots?);
     if let multiaxle_sim::run::Outcome::Failed {
