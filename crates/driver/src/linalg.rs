@@ -523,6 +523,15 @@ mod tests {
     }
 
     /// The plain triple loop (independent of [`Mat::mul`]).
+    /// A dense `n`×`n` matrix of uniform entries made diagonally dominant ([`dominant`]).
+    fn dense_dominant(n: usize, state: &mut u64) -> Mat {
+        let mut m = Mat::zeros(n, n);
+        for x in &mut m.data {
+            *x = uniform(state);
+        }
+        dominant(m, state)
+    }
+
     fn plain_product(a: &Mat, b: &Mat) -> Mat {
         let mut c = Mat::zeros(a.rows, b.cols);
         for i in 0..a.rows {
@@ -547,11 +556,7 @@ mod tests {
     fn inverse_times_the_matrix_is_the_identity_within_its_condition() {
         let n = 21;
         let mut state = 0x5EED_2026;
-        let mut dense = Mat::zeros(n, n);
-        for x in &mut dense.data {
-            *x = uniform(&mut state);
-        }
-        let dense = dominant(dense, &mut state);
+        let dense = dense_dominant(n, &mut state);
         // The pattern of I − Φ_cᵀ and of I + G H: plant rows 0..6 dense and fed by the
         // oldest command (column n − 1); row 6 the newest command (its diagonal only); the
         // register below it a sub-diagonal; every other entry an exact zero.
@@ -597,12 +602,7 @@ mod tests {
     #[test]
     fn singular_or_non_finite_matrices_have_no_inverse() {
         let n = 21;
-        let mut state = 0x5EED_2027;
-        let mut a = Mat::zeros(n, n);
-        for x in &mut a.data {
-            *x = uniform(&mut state);
-        }
-        let a = dominant(a, &mut state);
+        let a = dense_dominant(n, &mut 0x5EED_2027);
         assert!(a.inverse().is_some(), "the matrix the others are made from");
         let mut zero_column = a.clone();
         (0..n).for_each(|i| zero_column[(i, 9)] = 0.0);

@@ -226,27 +226,7 @@ pub fn atan(x: f64) -> f64 {
 /// call per step).
 #[inline(always)]
 pub fn factor_spd6(m: &mut [[f64; 6]; 6], inv_d: &mut [f64; 6]) -> bool {
-    for j in 0..6 {
-        let mut d = m[j][j];
-        for k in 0..j {
-            d -= m[j][k] * m[j][k];
-        }
-        if d <= 0.0 {
-            return false;
-        }
-        let d = d.sqrt();
-        m[j][j] = d;
-        let inv = 1.0 / d;
-        inv_d[j] = inv;
-        for i in (j + 1)..6 {
-            let mut s = m[i][j];
-            for k in 0..j {
-                s -= m[i][k] * m[j][k];
-            }
-            m[i][j] = s * inv;
-        }
-    }
-    true
+    factor_columns(m, inv_d, 0..6)
 }
 
 /// [`factor_spd6`] of a matrix whose leading 3×3 block is factored already (its L and the
@@ -266,7 +246,18 @@ pub fn factor_spd6_after_block3(m: &mut [[f64; 6]; 6], inv_d: &mut [f64; 6]) -> 
             m[i][j] = s * inv_d[j];
         }
     }
-    for j in 3..6 {
+    factor_columns(m, inv_d, 3..6)
+}
+
+/// The Cholesky columns `columns` of [`factor_spd6`], the columns left of them done: each
+/// column's diagonal, then its entries below. False at a diagonal that is not positive.
+#[inline(always)]
+fn factor_columns(
+    m: &mut [[f64; 6]; 6],
+    inv_d: &mut [f64; 6],
+    columns: std::ops::Range<usize>,
+) -> bool {
+    for j in columns {
         let mut d = m[j][j];
         for k in 0..j {
             d -= m[j][k] * m[j][k];

@@ -2020,10 +2020,7 @@ mod tests {
                 .skip(axles)
                 .for_each(|a| a.tire = t.clone());
         }
-        p.steering.actuator_time_constant_s = None;
-        for a in p.axles.iter_mut() {
-            a.motors.iter_mut().for_each(|m| m.time_constant_s = 0.0);
-        }
+        lag_free(&mut p, true);
         let mut plant = Plant::new(p).unwrap();
         plant.set_forward_speed(70.0 / 3.6);
         let mut input = PlantInputs::zeros(plant.wheel_count());
@@ -2038,9 +2035,19 @@ mod tests {
         plant
     }
 
+    /// Steering without lag, and the motors too if `motors`: every command a jump.
+    pub(super) fn lag_free(p: &mut PlantParams, motors: bool) {
+        p.steering.actuator_time_constant_s = None;
+        if motors {
+            for a in p.axles.iter_mut() {
+                a.motors.iter_mut().for_each(|m| m.time_constant_s = 0.0);
+            }
+        }
+    }
+
     /// Everything an evaluation leaves for the outputs and the next step, as text (Debug
     /// prints every f64 so that it reads back to the same bits).
-    fn evaluation_record(p: &Plant) -> String {
+    pub(super) fn evaluation_record(p: &Plant) -> String {
         let scratch: Vec<Scratch> = p
             .scratch
             .iter()
@@ -2100,10 +2107,11 @@ mod tests {
 /// plants stepped side by side, one with each, over 2000 steps of changing steer and torque
 /// commands (some wheels keeping theirs, the steer angle through +0.0 and −0.0), with motor
 /// faults, a new road, a failed motor, a new speed and a settle on the way, must agree to
-/// the bit in every output, state and history value, on every tire model, both integration
+/// the bit in every output, state, tire scratch and history value, on every tire model, both integration
 /// schemes, with camber and anti-roll bars, on the car and the 8-axle vehicle.
 #[cfg(test)]
 mod jump_reuse {
+    use super::tests::{evaluation_record, lag_free};
     use super::*;
     use crate::examples;
     use crate::motor::MotorFault;
@@ -2139,9 +2147,8 @@ mod jump_reuse {
         let mut p = examples::car_2axle();
         p.axles[0].tire = tire(front);
         p.axles[1].tire = tire(rear);
-        p.steering.actuator_time_constant_s = None;
+        lag_free(&mut p, true);
         for a in p.axles.iter_mut() {
-            a.motors.iter_mut().for_each(|m| m.time_constant_s = 0.0);
             if extras {
                 a.anti_roll_stiffness_nm_per_rad = 20e3;
                 a.static_camber_rad = -0.01;
@@ -2157,20 +2164,8 @@ mod jump_reuse {
     /// The 8-axle vehicle with lag-free steering (and motors).
     fn eight(lag_free_motors: bool) -> PlantParams {
         let mut p = examples::paper_8x8();
-        p.steering.actuator_time_constant_s = None;
-        if lag_free_motors {
-            for a in p.axles.iter_mut() {
-                a.motors.iter_mut().for_each(|m| m.time_constant_s = 0.0);
-            }
-        }
+        lag_free(&mut p, lag_free_motors);
         p
-    }
-
-    fn record(p: &Plant) -> String {
-        format!(
-            "{:?} {:?} {:?} {:?} {:?} {:?}",
-            p.outputs, p.state, p.acc_v, p.acc_w, p.dv_prev, p.acc_w_prev
-        )
     }
 
     /// The inputs of step `k` (commands change every 10 steps) and the events before it.
@@ -2236,7 +2231,7 @@ mod jump_reuse {
                 FORCE_FULL.with(|f| f.set(false));
                 failed = stepped.is_err();
                 records[i] = match stepped {
-                    Ok(()) => record(&plants[i]),
+                    Ok(()) => evaluation_record(&plants[i]),
                     Err(e) => format!("{e}"),
                 };
             }

@@ -128,6 +128,18 @@ fn color_attr(buf: &mut String, name: &str, color: BackendColor) {
     buf.push('"');
 }
 
+/// Appends ` fill="#RRGGBB" stroke="none"` for a filled shape, ` fill="none"
+/// stroke="#RRGGBB"` for an outline (rectangles and circles).
+fn fill_or_stroke(buf: &mut String, color: BackendColor, fill: bool) {
+    if fill {
+        color_attr(buf, "fill", color);
+        buf.push_str(" stroke=\"none\"");
+    } else {
+        buf.push_str(" fill=\"none\"");
+        color_attr(buf, "stroke", color);
+    }
+}
+
 /// Appends ` points="x,y x,y … "` (every pair followed by a space, as `SVGBackend` does).
 fn points_attr(buf: &mut String, points: impl IntoIterator<Item = BackendCoord>) {
     buf.push_str(" points=\"");
@@ -224,13 +236,7 @@ impl DrawingBackend for SvgString<'_> {
         int_attr(b, "width", bottom_right.0 - upper_left.0);
         int_attr(b, "height", bottom_right.1 - upper_left.1);
         opacity(b, color);
-        if fill {
-            color_attr(b, "fill", color);
-            b.push_str(" stroke=\"none\"");
-        } else {
-            b.push_str(" fill=\"none\"");
-            color_attr(b, "stroke", color);
-        }
+        fill_or_stroke(b, color, fill);
         b.push_str(CLOSED);
         Ok(())
     }
@@ -287,13 +293,7 @@ impl DrawingBackend for SvgString<'_> {
         int_attr(b, "cy", center.1);
         int_attr(b, "r", radius);
         opacity(b, color);
-        if fill {
-            color_attr(b, "fill", color);
-            b.push_str(" stroke=\"none\"");
-        } else {
-            b.push_str(" fill=\"none\"");
-            color_attr(b, "stroke", color);
-        }
+        fill_or_stroke(b, color, fill);
         int_attr(b, "stroke-width", style.stroke_width());
         b.push_str(CLOSED);
         Ok(())
